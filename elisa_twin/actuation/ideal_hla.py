@@ -1,0 +1,52 @@
+"""Ideal hydraulic load actuator: the HLA force equals the (bounded) command, optionally lagged.
+
+Force target, computed at the controller period (the rig's control structure of Fig. 3 with an
+ideal force loop):
+
+    F_pos    = -W + K (z - z_ref) + C (z_dot - z_ref_dot)        ideal modulating loop (Fig. 4)
+    F_target = clip(min(F_cmd, F_pos), -F_max, F_max)            dynamic saturation (§2.2)
+
+W is the weight of the moving assembly (rod, platform, leg, wheel), so the loop hovers the platform
+at its set. While the wheel is off the drum, F_pos < F_cmd and the platform follows the position
+ramp; at touchdown the platform stops, the position error grows, F_pos exceeds F_cmd and the
+force loop takes over — the behaviour §2.2 describes for the real valve-command bounds.
+
+Actuator, every base step: F = F_target (no lag) or the exact discretisation of the first-order
+lag tau dF/dt = F_target - F:  F <- F_target + (F - F_target) exp(-dt / tau).
+
+Force > 0 pushes the rod and the platform down (compresses the leg).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..params import Hla, PositionLoop
+
+
+class IdealHla:
+    def __init__(self, hla: Hla, loop: PositionLoop, moving_weight: float):
+        self.p = hla
+        self.k = loop.stiffness
+        self.c = loop.damping
+        self.weight = moving_weight
+        self.reset()
+
+    def reset(self) -> None:
+        self.force = -self.weight          # hovering at the set
+        self.target = -self.weight
+        self._decay = None
+
+    def control(self, t: float, force_cmd: float, z_ref: float, z_ref_rate: float, meas) -> None:
+        f_pos = -self.weight + self.k * (meas.platform_z - z_ref) + self.c * (meas.platform_v - z_ref_rate)
+        self.target = max(-self.p.max_force, min(self.p.max_force, min(force_cmd, f_pos)))
+
+    def step(self, dt: float, meas) -> float:
+        tau = self.p.lag_time_constant
+        if tau <= 0:
+            self.force = self.target
+        else:
+            if self._decay is None:
+                self._decay = math.exp(-dt / tau)
+            self.force = self.target + (self.force - self.target) * self._decay
+        return self.force

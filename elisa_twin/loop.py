@@ -1,0 +1,285 @@
+"""The co-simulation loop: every block of the rig wired in one place, in a fixed order.
+
+    scenario ──► sequencer ──► force / brake schedules (aircraft model: later issue) ──┐
+                    │  position set, drum set            ▲ drum tip speed               │ F_cmd
+                    ▼                                    │                              ▼
+       drum drive (spin-up PI, off at descent)     load actuator: modulating bound + force source
+                    │ T_motor                               │ F_hla
+                    ▼                                       ▼
+      MuJoCo rig: cylinder/rod/attachments, platform on guides, leg, shock stroke, wheel, drum+disks
+                    ▲                                       │ q, q_dot
+                    └── plant kernel: tire F_n + Burckhardt traction, shock absorber, rolling ◄──┘
+                        brake: T_brk ◄── brake command
+
+Rates (DESIGN §2 rule 5): MuJoCo's step is the base; the controller period (sequencer, load
+actuator control, brake control, drum drive), the record period and the pose period are integer
+multiples of it, checked when the twin is built. Each base step:
+
+    1. mj_step1                 kinematics at time t
+    2. plant kernel             tire, shock absorber, rolling resistance -> actuator controls
+    3. measurements             sensors read the state at t
+    4. controller tick          (every n_ctrl steps) sequencer, actuator and brake control, drum drive
+    5. actuators                load actuator force, brake torque, motor torque -> controls
+    6. record                   (every n_rec steps) one row of signals, poses every n_pose steps
+    7. mj_step2                 integrate to t + dt
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from . import plant as P
+from .actuation import make_brake, make_load_actuator
+from .drum_drive import DrumDrive
+from .errors import UserError
+from .measurements import Measurements
+from .mujoco_rig import MOVING_BODIES, RigAdapter, build_model
+from .params import Rig
+from .scenario import Scenario
+from .sequencer import DONE, PHASES, Sequencer
+from .test_article.shock_absorber import ShockAbsorberParams
+from .test_article.surfaces import surface as surface_by_name
+from .test_article.tire import TireParams
+
+#: recorded signals: name -> SI unit. The first block is stable API (tests, regression, plots).
+SIGNALS: dict[str, str] = {
+    "time": "s", "phase": "-", "force_cmd": "N", "force_hla": "N", "platform_z": "m", "shock_stroke": "m",
+    "tire_force": "N", "drum_speed": "rad/s", "drum_tip_speed": "m/s", "wheel_speed": "rad/s", "slip": "-",
+    "mu": "-", "brake_torque": "N*m", "brake_cmd": "N*m",
+    # more detail
+    "z_ref": "m", "platform_v": "m/s", "hla_stroke": "m", "tire_deflection": "m", "traction_force": "N",
+    "wheel_tip_speed": "m/s", "effective_radius": "m", "shock_force": "N", "shock_gas_force": "N",
+    "shock_hydraulic_force": "N", "shock_friction_force": "N", "shock_stroke_rate": "m/s",
+    "drum_motor_torque": "N*m", "wheel_rolling_resistance": "N*m", "drum_rolling_resistance": "N*m",
+    "x_rw": "m",
+}
+_COL = {name: i for i, name in enumerate(SIGNALS)}
+
+
+def shock_absorber_params(rig: Rig) -> ShockAbsorberParams:
+    sa = rig.shock_absorber
+    return ShockAbsorberParams(**{f: getattr(sa, f) for f in ShockAbsorberParams.__dataclass_fields__})
+
+
+def tire_params(rig: Rig, surface_name: str) -> TireParams:
+    t = rig.tire
+    return TireParams(k_t=t.stiffness, c_t=t.damping, wheel_diameter=rig.wheel.diameter,
+                      drum_diameter=rig.drum.diameter, u_roll=t.rolling_resistance_arm,
+                      omega_ref=t.rolling_resistance_speed, v_eps=t.slip_speed_floor).with_surface(
+        surface_by_name(surface_name))
+
+
+def steps_per(period: float, dt: float, key: str) -> int:
+    n = round(period / dt)
+    if n < 1 or abs(n * dt - period) > 1e-9 * period:
+        raise UserError(f"{period!r} s is not an integer multiple of the base step {dt!r} s", key=key)
+    return n
+
+
+@dataclass
+class RunResult:
+    signals: dict[str, np.ndarray]
+    units: dict[str, str]
+    pose_times: np.ndarray
+    poses: dict[str, tuple[np.ndarray, np.ndarray]]
+    events: dict[str, float]
+    sim_time: float
+    wall_time: float
+    steps: int
+    extra: dict = field(default_factory=dict)
+
+
+class Progress:
+    """A progress line on stderr for runs longer than a few seconds of wall time."""
+
+    def __init__(self, total: float, enabled: bool):
+        self.total, self.enabled = total, enabled
+        self.t0 = time.perf_counter()
+        self.last = self.t0
+        self.shown = False
+
+    def update(self, sim_t: float, phase: str) -> None:
+        now = time.perf_counter()
+        if not self.enabled or now - self.last < 1.0 or now - self.t0 < 2.0:
+            return
+        self.last = now
+        frac = min(sim_t / self.total, 1.0)
+        bar = "#" * int(30 * frac)
+        rtf = sim_t / (now - self.t0)
+        end = "\r" if sys.stderr.isatty() else "\n"
+        sys.stderr.write(f"[{bar:<30}] {100 * frac:5.1f}%  sim {sim_t:7.2f}/{self.total:.2f} s  "
+                         f"{rtf:5.2f}x real time  phase {phase:<10}{end}")
+        sys.stderr.flush()
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown and sys.stderr.isatty():
+            sys.stderr.write("\n")
+
+
+class Twin:
+    """One rig and one scenario, built and checked; `run()` simulates and returns the signals."""
+
+    def __init__(self, rig: Rig, scenario: Scenario):
+        self.rig, self.scenario = rig, scenario
+        self.model = build_model(rig)
+        self.data = mujoco.MjData(self.model)
+        self.adapter = RigAdapter.resolve(self.model)
+        dt = rig.simulation.timestep
+        self.dt = dt
+        self.n_ctrl = steps_per(rig.simulation.controller_period, dt, "simulation.controller_period")
+        self.n_rec = steps_per(scenario.record_period, dt, "scenario.record_period")
+        pose_period = scenario.recording_pose_period or scenario.record_period
+        self.n_pose = steps_per(pose_period, dt, "scenario.recording_pose_period")
+        if self.n_pose % self.n_rec:
+            raise UserError("must be an integer multiple of record_period", key="scenario.recording_pose_period")
+        self._check_explicit_stability()
+
+        self.sa = shock_absorber_params(rig)
+        self.sa_p = self.sa.as_array()
+        self.tire_p = tire_params(rig, scenario.surface).as_array()
+        self.drum_radius = rig.drum.diameter / 2
+        self.moving_weight = self.adapter.moving_mass() * rig.simulation.gravity
+        self.hla = make_load_actuator(rig, self.moving_weight)
+        self.brake = make_brake(rig)
+        self.drive = DrumDrive(rig.drum_motor)
+        self.drive.period = rig.simulation.controller_period
+        self.sequencer = Sequencer(scenario, self.drum_radius)
+        self.sequencer.period = rig.simulation.controller_period
+
+    def _check_explicit_stability(self) -> None:
+        """Forces computed in Python are explicit for MuJoCo: refuse steps that would make them unstable."""
+        rig, dt = self.rig, self.dt
+        slope = rig.brake.max_torque / rig.brake.speed_regularization          # N m s/rad
+        if slope * dt / rig.wheel.inertia >= 1.0:
+            raise UserError(f"ideal brake slope {slope:.3g} N m s/rad is unstable at dt = {dt:g} s "
+                            f"(needs max_torque*dt/(omega_s*I_w) < 1)", key="brake.speed_regularization")
+        unsprung = rig.wheel.mass + rig.shock_absorber.axle_mass
+        if math.sqrt(rig.tire.stiffness / unsprung) * dt >= 0.5:
+            raise UserError(f"tire stiffness too high for dt = {dt:g} s on the {unsprung:g} kg unsprung mass",
+                            key="tire.stiffness")
+
+    # ------------------------------------------------------------------------------------------
+    def run(self, duration: float | None = None, progress: bool = True) -> RunResult:
+        sc = self.scenario
+        duration = sc.duration if duration is None else duration
+        m, d, a = self.model, self.data, self.adapter
+        dt, n_ctrl, n_rec, n_pose = self.dt, self.n_ctrl, self.n_rec, self.n_pose
+        a.set_initial_state(d, gap=sc.initial.gap, drum_speed=sc.initial.drum_tip_speed / self.drum_radius,
+                            gear_ratio=self.rig.inertia_disks.gear_ratio)
+        self.hla.reset()
+        self.brake.reset()
+        self.drive.reset()
+        self.sequencer.reset()
+        meas = Measurements()
+
+        n_steps = int(round(duration / dt))
+        n_rows = n_steps // n_rec + 1
+        rows = np.zeros((n_rows, len(SIGNALS)))
+        n_pose_rows = n_steps // n_pose + 1
+        body_ids = np.array([a.body_ids[b] for b in MOVING_BODIES if b in a.body_ids], dtype=np.int64)
+        pose_names = [b for b in MOVING_BODIES if b in a.body_ids]
+        pos = np.zeros((n_pose_rows, len(body_ids), 3))
+        quat = np.zeros((n_pose_rows, len(body_ids), 4))
+        pose_t = np.zeros(n_pose_rows)
+
+        qpos, qvel, ctrl = d.qpos, d.qvel, d.ctrl
+        qadr, vadr, cadr = a.qpos_adr, a.dof_adr, a.ctrl_adr
+        tendon_damping, wrap_prm = m.tendon_damping, m.wrap_prm
+        slip_tendon, slip_wrap = a.tire_slip_tendon, a.tire_slip_wrap
+        i_hla, i_brake, i_motor = int(cadr[P.A_HLA]), int(cadr[P.A_BRAKE]), int(cadr[P.A_MOTOR])
+        sa_p, tire_p, R = self.sa_p, self.tire_p, self.drum_radius
+        out = P.new_output()
+        hla, brake, drive, seq = self.hla, self.brake, self.drive, self.sequencer
+        cmd = seq.out
+        motor_torque = 0.0
+        x_rw = x_rw_dot = 0.0
+        bar = Progress(duration, progress)
+        row = prow = 0
+        wall0 = time.perf_counter()
+        k = 0
+        while k <= n_steps:
+            t = k * dt
+            mujoco.mj_step1(m, d)
+            P.plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, slip_tendon, slip_wrap,
+                         R, sa_p, tire_p, x_rw, x_rw_dot, out)
+            meas.wheel_speed = out[P.O_WHEEL_SPEED]     # read by the brake every base step
+            if k % n_ctrl == 0:                          # the rest is sampled by the RT computer
+                meas.t = t
+                meas.force_hla = hla.force
+                meas.hla_stroke = out[P.O_HLA_STROKE]
+                meas.hla_stroke_rate = out[P.O_HLA_STROKE_RATE]
+                meas.platform_z = out[P.O_PLATFORM_Z]
+                meas.platform_v = out[P.O_PLATFORM_V]
+                meas.tire_force = out[P.O_FN]
+                meas.drum_speed = out[P.O_DRUM_SPEED]
+                meas.drum_tip_speed = out[P.O_VDRUM]
+                meas.slip = out[P.O_SLIP]
+                seq.step(t, meas)
+                hla.control(t, cmd.force_cmd, cmd.z_ref, cmd.z_ref_rate, meas)
+                brake.control(t, cmd.brake_cmd, meas)
+                motor_torque = drive.step(t, cmd.drum_target, cmd.drum_engaged, meas)
+            ctrl[i_hla] = hla.step(dt, meas)
+            ctrl[i_brake] = brake.step(dt, meas)
+            ctrl[i_motor] = motor_torque
+
+            if k % n_rec == 0:
+                r = rows[row]
+                r[0] = t
+                r[1] = cmd.phase
+                r[2] = cmd.force_cmd
+                r[3] = ctrl[i_hla]
+                r[4] = out[P.O_PLATFORM_Z]
+                r[5] = out[P.O_STROKE]
+                r[6] = out[P.O_FN]
+                r[7] = out[P.O_DRUM_SPEED]
+                r[8] = out[P.O_VDRUM]
+                r[9] = out[P.O_WHEEL_SPEED]
+                r[10] = out[P.O_SLIP]
+                r[11] = out[P.O_MU]
+                r[12] = -ctrl[i_brake]
+                r[13] = cmd.brake_cmd
+                r[14] = cmd.z_ref
+                r[15] = out[P.O_PLATFORM_V]
+                r[16] = out[P.O_HLA_STROKE]
+                r[17] = out[P.O_DELTA]
+                r[18] = out[P.O_FT]
+                r[19] = out[P.O_VWHEEL]
+                r[20] = out[P.O_REFF]
+                r[21] = out[P.O_FSA]
+                r[22] = out[P.O_FGAS]
+                r[23] = out[P.O_FHYD]
+                r[24] = out[P.O_FFRIC]
+                r[25] = out[P.O_STROKE_RATE]
+                r[26] = motor_torque
+                r[27] = out[P.O_WHEEL_RR]
+                r[28] = out[P.O_DRUM_RR]
+                r[29] = x_rw
+                row += 1
+                if k % n_pose == 0:
+                    pose_t[prow] = t
+                    pos[prow] = d.xpos[body_ids]
+                    quat[prow] = d.xquat[body_ids]
+                    prow += 1
+                bar.update(t, PHASES[cmd.phase])
+                if cmd.phase == DONE and sc.end_when_done:
+                    break
+            mujoco.mj_step2(m, d)
+            k += 1
+        wall = time.perf_counter() - wall0
+        bar.close()
+        if not np.all(np.isfinite(rows[:row])):
+            bad = [n for n, i in _COL.items() if not np.all(np.isfinite(rows[:row, i]))]
+            raise UserError(f"the simulation diverged (non-finite {', '.join(bad)}); try a smaller timestep",
+                            key="simulation.timestep")
+        signals = {name: rows[:row, i].copy() for name, i in _COL.items()}
+        poses = {name: (pos[:prow, j].copy(), quat[:prow, j].copy()) for j, name in enumerate(pose_names)}
+        return RunResult(signals=signals, units=dict(SIGNALS), pose_times=pose_t[:prow].copy(), poses=poses,
+                         events=dict(seq.events), sim_time=float(signals["time"][-1]), wall_time=wall,
+                         steps=min(k, n_steps) + 1)

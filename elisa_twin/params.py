@@ -1,0 +1,302 @@
+"""The rig's parameter set: schema, strict loading, variants, dotted-key overrides (DESIGN §5).
+
+A rig file is either complete (`baseline.toml`) or a variant: `base = "<rig name or path>"` plus
+partial tables that override keys of the base, merged recursively. Values are SI numbers or pint
+strings (`"207 bar"`); inside, every field is an SI float. Loading is strict: an unknown key, a
+missing key, a wrong dimension, a non-finite or out-of-range value raises `UserError` naming the
+file and the dotted key.
+
+The physics and sources of the values live in the TOML files beside each value; the schema here
+only fixes names, units and physical ranges.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ValidationError, model_validator
+
+from .errors import UserError
+from .paths import RIGS_DIR, resolve_data_file
+from .schema import Model, Q, field_unit, first_error
+
+
+class Simulation(Model):
+    timestep: Q("s", gt=0, le=1e-3)                 # MuJoCo base step
+    integrator: Literal["implicitfast", "implicit", "Euler"]
+    controller_period: Q("s", gt=0)                 # RT computer rate (controllers, sequencer)
+    gravity: Q("m/s^2", gt=0)
+
+
+class Platform(Model):
+    mass: Q("kg", gt=0)
+    guide_friction: Q("N", ge=0)                    # Coulomb force of the vertical guides
+    guide_damping: Q("N*s/m", ge=0)
+    travel_up: Q("m", gt=0)                         # slide range above the initial position
+    travel_down: Q("m", gt=0)                       # slide range below the initial position
+    size_x: Q("m", gt=0)
+    size_y: Q("m", gt=0)
+    thickness: Q("m", gt=0)
+
+
+class Hla(Model):
+    model: Literal["ideal"]
+    max_force: Q("N", gt=0)                         # |force| limit of the ideal source
+    lag_time_constant: Q("s", ge=0)                 # optional first-order lag, 0 = none
+    cylinder_mass: Q("kg", gt=0)
+    rod_mass: Q("kg", gt=0)
+    stroke: Q("m", gt=0)
+    cylinder_attachment_stiffness: Q("N/m", gt=0)
+    cylinder_attachment_damping: Q("N*s/m", ge=0)
+    rod_attachment_stiffness: Q("N/m", gt=0)
+    rod_attachment_damping: Q("N*s/m", ge=0)
+    bore_diameter: Q("m", gt=0)                     # geometry of the visual cylinder
+    cylinder_length: Q("m", gt=0)
+
+
+class PositionLoop(Model):
+    """Ideal modulating loop: a PD law in force units that bounds the ideal source (DESIGN §1)."""
+    stiffness: Q("N/m", gt=0)
+    damping: Q("N*s/m", ge=0)
+
+
+class Leg(Model):
+    mass: Q("kg", gt=0)                             # upper leg: strut cylinder, trunnion, fittings
+    mount_stiffness: Q("N/m", gt=0)
+    mount_damping: Q("N*s/m", ge=0)
+    strut_length: Q("m", gt=0)                      # leg mount to axle at full extension
+    strut_diameter: Q("m", gt=0)
+
+
+class ShockAbsorber(Model):
+    p0: Q("Pa", gt=0)                               # absolute gas precharge pressure at full extension
+    area_gas: Q("m^2", gt=0)
+    volume_gas_extended: Q("m^3", gt=0)
+    polytropic_index: Q("", ge=1.0, le=1.4)
+    p_atm: Q("Pa", gt=0)
+    area_hydraulic: Q("m^2", gt=0)
+    orifice_area_compression: Q("m^2", gt=0)
+    orifice_area_rebound: Q("m^2", gt=0)
+    cd_compression: Q("", gt=0, le=1)
+    cd_rebound: Q("", gt=0, le=1)
+    oil_density: Q("kg/m^3", gt=0)
+    seal_friction_coefficient: Q("", ge=0)
+    bearing_friction_coefficient: Q("", ge=0)
+    bearing_overlap_extended: Q("m", gt=0)
+    axle_to_lower_bearing_extended: Q("m", gt=0)
+    friction_velocity: Q("m/s", gt=0)
+    stroke_max: Q("m", gt=0)
+    axle_mass: Q("kg", gt=0)                        # sliding piston, axle, brake housing
+
+    @model_validator(mode="after")
+    def _gas_volume_covers_stroke(self):
+        if self.volume_gas_extended - self.area_gas * self.stroke_max <= 0:
+            raise ValueError("volume_gas_extended must exceed area_gas * stroke_max (gas would vanish)")
+        if self.axle_to_lower_bearing_extended <= self.stroke_max:
+            raise ValueError("axle_to_lower_bearing_extended must exceed stroke_max")
+        return self
+
+
+class Wheel(Model):
+    mass: Q("kg", gt=0)                             # rotating: wheel, tire, brake rotors
+    inertia: Q("kg*m^2", gt=0)                      # about the axle
+    diameter: Q("m", gt=0)
+    width: Q("m", gt=0)
+    bearing_damping: Q("N*m*s/rad", ge=0)           # c_w of eq. 9
+
+
+class Tire(Model):
+    stiffness: Q("N/m", gt=0)                       # k_t of eq. 8
+    damping: Q("N*s/m", ge=0)                       # c_t of eq. 8
+    rolling_resistance_arm: Q("m", ge=0)            # u of eq. 9-10
+    rolling_resistance_speed: Q("rad/s", gt=0)      # omega_ref in tanh(omega/omega_ref)
+    slip_speed_floor: Q("m/s", gt=0)                # v_eps in the slip denominator
+
+
+class Drum(Model):
+    diameter: Q("m", gt=0)                          # D_rw of eq. 10
+    width: Q("m", gt=0)
+    mass: Q("kg", gt=0)
+    inertia: Q("kg*m^2", gt=0)
+    bearing_damping: Q("N*m*s/rad", ge=0)           # c_rw of eq. 10
+    axis_height: Q("m", gt=0)
+
+
+class InertiaDisks(Model):
+    count: int
+    mass_each: Q("kg", gt=0)
+    inertia_each: Q("kg*m^2", gt=0)
+    diameter: Q("m", gt=0)
+    thickness: Q("m", gt=0)
+    gear_ratio: Q("", gt=0)                         # disk speed / drum speed
+    bearing_damping: Q("N*m*s/rad", ge=0)
+    gearbox_time_constant: Q("s", gt=0)             # MuJoCo solref of the gear equality
+
+    @model_validator(mode="after")
+    def _count(self):
+        if not 0 <= self.count <= 12:
+            raise ValueError("count must be between 0 and 12")
+        return self
+
+
+class DrumMotor(Model):
+    max_torque: Q("N*m", gt=0)
+    max_power: Q("W", gt=0)
+    speed_gain: Q("N*m*s/rad", gt=0)                # proportional gain on drum speed
+    integral_gain: Q("N*m/rad", ge=0)
+
+
+class Brake(Model):
+    model: Literal["ideal"]
+    max_torque: Q("N*m", gt=0)
+    speed_regularization: Q("rad/s", gt=0)          # omega_s in T = T_cmd tanh(omega/omega_s)
+
+
+class Rig(Model):
+    name: str
+    description: str
+    simulation: Simulation
+    platform: Platform
+    hla: Hla
+    position_loop: PositionLoop
+    leg: Leg
+    shock_absorber: ShockAbsorber
+    wheel: Wheel
+    tire: Tire
+    drum: Drum
+    inertia_disks: InertiaDisks
+    drum_motor: DrumMotor
+    brake: Brake
+
+    @model_validator(mode="after")
+    def _geometry(self):
+        if self.drum.diameter <= self.wheel.diameter:
+            raise ValueError("drum.diameter must be larger than wheel.diameter (paper §2.1)")
+        ratio = self.simulation.controller_period / self.simulation.timestep
+        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+            raise ValueError("simulation.controller_period must be an integer multiple of simulation.timestep")
+        return self
+
+    @property
+    def equivalent_inertia(self) -> float:
+        """Drum inertia plus the geared disks, I_drum + r^2 N I_disk [kg m^2]."""
+        d = self.inertia_disks
+        return self.drum.inertia + d.gear_ratio ** 2 * d.count * d.inertia_each
+
+
+# ---------------------------------------------------------------------------------------------------
+# loading
+
+def read_toml(path: Path) -> dict[str, Any]:
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise UserError("file not found", file=str(path)) from None
+    except IsADirectoryError:
+        raise UserError("is a directory, expected a TOML file", file=str(path)) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"not valid TOML: {exc}", file=str(path)) from None
+
+
+def deep_merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _check_override_keys(over: dict, base: dict, prefix: str, file: str) -> None:
+    """A variant may only override keys that exist in its base (a typo must not pass silently)."""
+    for key, value in over.items():
+        dotted = f"{prefix}{key}"
+        if key not in base:
+            raise UserError("unknown key (not in the base rig)", file=file, key=dotted)
+        if isinstance(value, dict) != isinstance(base[key], dict):
+            raise UserError("table/value mismatch with the base rig", file=file, key=dotted)
+        if isinstance(value, dict):
+            _check_override_keys(value, base[key], dotted + ".", file)
+
+
+def rig_document(ref: str | Path, _seen: tuple[str, ...] = ()) -> tuple[dict, str]:
+    """The raw merged document of a rig (variants resolved) and the file it came from."""
+    path = resolve_data_file(ref, RIGS_DIR, "rig")
+    key = str(path.resolve())
+    if key in _seen:
+        raise UserError("variant chain loops back on itself", file=str(path), key="base")
+    doc = read_toml(path)
+    if "base" in doc:
+        base_ref = doc.pop("base")
+        if not isinstance(base_ref, str):
+            raise UserError("must be a rig name or a path", file=str(path), key="base")
+        if not base_ref.endswith(".toml") and "/" not in base_ref:
+            base_path = base_ref
+        else:
+            base_path = (path.parent / base_ref) if not Path(base_ref).is_absolute() else Path(base_ref)
+        base_doc, _ = rig_document(base_path, _seen + (key,))
+        _check_override_keys(doc, base_doc, "", str(path))
+        doc = deep_merge(base_doc, doc)
+    return doc, str(path)
+
+
+def set_dotted(doc: dict, dotted: str, value: Any, *, source: str) -> None:
+    """Override an existing key of `doc` by its dotted name (for `--set`)."""
+    parts = dotted.split(".")
+    node = doc
+    for i, part in enumerate(parts[:-1]):
+        if not isinstance(node.get(part), dict):
+            raise UserError("unknown key", file=source, key=".".join(parts[: i + 1]))
+        node = node[part]
+    if parts[-1] not in node or isinstance(node[parts[-1]], dict):
+        raise UserError("unknown key", file=source, key=dotted)
+    node[parts[-1]] = value
+
+
+def validate(model: type[BaseModel], doc: dict, source: str):
+    try:
+        return model.model_validate(doc)
+    except ValidationError as exc:
+        key, reason = first_error(exc)
+        raise UserError(reason, file=source, key=key or None) from None
+
+
+def load_rig(ref: str | Path, overrides: dict[str, Any] | None = None) -> Rig:
+    """Load a rig by shipped name or path, resolve its variant chain, apply dotted overrides."""
+    doc, source = rig_document(ref)
+    doc.setdefault("name", Path(source).stem)
+    for dotted, value in (overrides or {}).items():
+        set_dotted(doc, dotted, value, source="--set")
+    return validate(Rig, doc, source)
+
+
+# ---------------------------------------------------------------------------------------------------
+# writing back
+
+def resolved_document(model: BaseModel) -> dict[str, Any]:
+    """Every field as used: SI floats written as '<repr> <unit>' strings, so a reload is exact."""
+    out: dict[str, Any] = {}
+    for name in type(model).model_fields:
+        value = getattr(model, name)
+        if isinstance(value, BaseModel):
+            out[name] = resolved_document(value)
+        elif isinstance(value, tuple | list):
+            out[name] = [resolved_document(v) if isinstance(v, BaseModel) else v for v in value]
+        else:
+            unit = field_unit(type(model), name)
+            if isinstance(value, float) and unit:
+                out[name] = f"{value!r} {unit}"
+            else:
+                out[name] = value
+    return out
+
+
+def params_sha256(doc: dict[str, Any]) -> str:
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()

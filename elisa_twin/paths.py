@@ -1,0 +1,39 @@
+"""Where the shipped data and the MJCF model live, from a checkout and from a wheel install."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .errors import UserError
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+DATA_DIR = PACKAGE_DIR / "data"
+RIGS_DIR = DATA_DIR / "rigs"
+SCENARIOS_DIR = DATA_DIR / "scenarios"
+
+
+def mjcf_dir() -> Path:
+    """The folder holding rig.xml: `<checkout>/mjcf` or, in a wheel, `elisa_twin/mjcf`."""
+    for candidate in (PACKAGE_DIR.parent / "mjcf", PACKAGE_DIR / "mjcf"):
+        if (candidate / "rig.xml").is_file():
+            return candidate
+    raise UserError("cannot find the MJCF model rig.xml (neither <checkout>/mjcf nor elisa_twin/mjcf)")
+
+
+def shipped_names(folder: Path) -> list[str]:
+    return sorted(p.stem for p in folder.glob("*.toml"))
+
+
+def resolve_data_file(ref: str | Path, folder: Path, kind: str) -> Path:
+    """A shipped name (`baseline`) or a path to a TOML file."""
+    text = str(ref)
+    if text.endswith(".toml") or "/" in text or Path(text).exists():
+        path = Path(text)
+        if not path.is_file():
+            raise UserError("file not found", file=text)
+        return path
+    path = folder / f"{text}.toml"
+    if not path.is_file():
+        known = ", ".join(shipped_names(folder)) or "none"
+        raise UserError(f"unknown {kind} '{text}' (shipped: {known})")
+    return path

@@ -1,0 +1,134 @@
+"""The test procedure of §3.2 as a discrete state machine at the RT controller's period.
+
+    spin_up -> descent -> touchdown -> loading -> braking -> standstill -> ascent -> done
+
+- spin_up: the drum motor runs its speed loop up to the target tip speed; the platform hovers on
+  the position loop (set = start position). Skipped when the scenario has no [spin_up].
+- descent: the motor is disconnected (§2.4: "disconnected as a non-zero position command is
+  issued"); the ramp generator lowers the position set at the descent velocity (Fig. 4).
+- touchdown: tire force above the threshold; the position set is then moved quickly far below
+  the drum so the position loop no longer limits the force loop (§2.2, §3.2).
+- loading: the force loop applies the commanded load (schedule anchored to touchdown/loaded).
+- braking: the brake command schedule (anchored to `braking`) is applied.
+- standstill: the drum tip speed is below the threshold; the brake holds for `hold`.
+- ascent: brake released, force command faded to zero, then the position set is brought back up
+  to the platform and ramped to the start height ("an opposite process", §2.2).
+- done: the run ends there when `end_when_done`.
+
+`step(t, meas)` returns the held commands for the next controller period. Phase codes are the
+integers of `PHASES` (recorded as the `phase` signal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .command.schedule import Schedule
+from .scenario import Scenario
+
+PHASES = ("spin_up", "descent", "touchdown", "loading", "braking", "standstill", "ascent", "done")
+SPIN_UP, DESCENT, TOUCHDOWN, LOADING, BRAKING, STANDSTILL, ASCENT, DONE = range(len(PHASES))
+
+
+@dataclass(slots=True)
+class SequencerOutput:
+    phase: int = SPIN_UP
+    force_cmd: float = 0.0        # N, positive compresses the leg
+    brake_cmd: float = 0.0        # N m, brake torque demand (>= 0)
+    z_ref: float = 0.0            # m, position set of the platform (reference-pose coordinates)
+    z_ref_rate: float = 0.0       # m/s
+    drum_target: float = 0.0      # rad/s, drum speed set of the spin-up motor
+    drum_engaged: bool = False
+
+
+class Sequencer:
+    def __init__(self, scenario: Scenario, drum_radius: float):
+        self.sc = scenario
+        self.drum_radius = drum_radius
+        self.period = 0.0                   # set by the loop: the controller period
+        self.force_schedule = Schedule(scenario.force_command, "N", "force_command")
+        self.brake_schedule = Schedule(scenario.brake_command, "N*m", "brake_command")
+        self.reset()
+
+    def reset(self) -> None:
+        self.events: dict[str, float] = {"start": 0.0}
+        self.out = SequencerOutput(z_ref=self.sc.initial.gap)
+        self._settled_since: float | None = None
+        self._lift_from_platform = False
+        self.out.phase = SPIN_UP if self.sc.spin_up is not None else DESCENT
+        if self.out.phase == DESCENT:
+            self.events["descent"] = 0.0
+
+    # ------------------------------------------------------------------------------------------
+    def _enter(self, phase: int, t: float, event: str | None = None) -> None:
+        self.out.phase = phase
+        if event is not None:
+            self.events[event] = t
+
+    def step(self, t: float, meas) -> SequencerOutput:
+        sc, out = self.sc, self.out
+        phase = out.phase
+
+        if phase == SPIN_UP:
+            target = sc.spin_up.target_tip_speed
+            if abs(meas.drum_tip_speed - target) < sc.spin_up.tolerance:
+                if self._settled_since is None:
+                    self._settled_since = t
+                if t - self._settled_since >= sc.spin_up.settle_time:
+                    self._enter(DESCENT, t, "descent")
+            else:
+                self._settled_since = None
+        if out.phase == DESCENT:
+            out.z_ref = sc.initial.gap - sc.descent.velocity * (t - self.events["descent"])
+            out.z_ref_rate = -sc.descent.velocity
+            if meas.tire_force > sc.descent.touchdown_force:
+                self._enter(TOUCHDOWN, t, "touchdown")
+        if out.phase == TOUCHDOWN:
+            out.z_ref_rate = -sc.descent.release_rate
+            out.z_ref = max(out.z_ref + out.z_ref_rate * self.period, -sc.descent.release_depth)
+            if out.z_ref <= -sc.descent.release_depth:
+                out.z_ref_rate = 0.0
+                self._enter(LOADING, t, "loaded")
+        if out.phase == LOADING:
+            if sc.braking is not None and t - self.events["touchdown"] >= sc.braking.start_after_touchdown:
+                self._enter(BRAKING, t, "braking")
+            elif sc.ascent is not None and sc.ascent.start_at is not None and t >= sc.ascent.start_at:
+                self._enter(ASCENT, t, "ascent")
+        if out.phase == BRAKING and meas.drum_tip_speed < sc.standstill.tip_speed:
+            self._enter(STANDSTILL, t, "standstill")
+        if out.phase == STANDSTILL and sc.ascent is not None and t - self.events["standstill"] >= sc.standstill.hold:
+            self._enter(ASCENT, t, "ascent")
+        if out.phase == ASCENT:
+            self._ascend(t, meas)
+
+        # commands held for the next period
+        force = self.force_schedule.value(t, self.events)
+        if out.phase >= ASCENT:
+            fade = 1.0 - min((t - self.events["ascent"]) / sc.ascent.unload_time, 1.0)
+            force *= fade
+        out.force_cmd = force
+        out.brake_cmd = max(self.brake_schedule.value(t, self.events), 0.0) if out.phase in (BRAKING, STANDSTILL) else 0.0
+        out.drum_engaged = out.phase == SPIN_UP
+        out.drum_target = sc.spin_up.target_tip_speed / self.drum_radius if sc.spin_up is not None else 0.0
+        return out
+
+    def _ascend(self, t: float, meas) -> None:
+        sc, out = self.sc, self.out
+        asc = sc.ascent
+        if t - self.events["ascent"] < asc.unload_time:
+            out.z_ref_rate = 0.0
+            return
+        if not self._lift_from_platform:
+            out.z_ref_rate = asc.release_rate
+            out.z_ref += asc.release_rate * self.period
+            if out.z_ref >= meas.platform_z:
+                self._lift_from_platform = True
+            return
+        if out.z_ref < sc.initial.gap:
+            out.z_ref_rate = asc.velocity
+            out.z_ref = min(out.z_ref + asc.velocity * self.period, sc.initial.gap)
+            self._settled_since = t
+        else:
+            out.z_ref_rate = 0.0
+            if t - self._settled_since >= asc.settle_time:
+                self._enter(DONE, t)

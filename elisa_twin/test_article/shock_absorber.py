@@ -1,0 +1,313 @@
+"""Oleo-pneumatic shock absorber of the landing-gear leg (single-chamber, Milwitzky & Cook).
+
+The leg of the test article is the "non-linear spring-damper element representative of the
+shock-absorber" between the moving platform and the wheel (paper Fig. 7, eqs. 7-8, where it is
+linearised as k_leg, c_leg, F*_leg). Here it is the classical oleo-pneumatic model of
+Milwitzky & Cook, *Analysis of Landing-Gear Behavior*, NACA Report 1154 (1953):
+
+    F = F_gas + F_hyd + F_fric                                                   [N]
+
+Gas spring (polytropic, with precharge):
+
+    F_gas = p0 * A_a * (V0 / (V0 - A_a * s))**n - p_atm * A_a
+
+    p0    absolute precharge pressure at full extension (s = 0)                   [Pa]
+    A_a   pneumatic (gas) area                                                     [m^2]
+    V0    gas volume at full extension                                             [m^3]
+    n     polytropic index (1.0 isothermal / static, 1.1-1.3 dynamic)              [-]
+    p_atm outside pressure acting on the piston area                               [Pa]
+
+    so the preload at full extension is F_gas(0) = (p0 - p_atm) * A_a.
+
+Hydraulic orifice damping (quadratic, separate compression / rebound orifices):
+
+    F_hyd = rho * A_h**3 / (2 * Cd**2 * A_o**2) * s_dot * |s_dot|
+
+    (Cd, A_o) = (cd_compression, orifice_area_compression) for s_dot > 0,
+                (cd_rebound,     orifice_area_rebound)     for s_dot < 0.
+    rho oil density [kg/m^3], A_h hydraulic area [m^2], A_o net orifice area [m^2].
+
+Friction (seal + bearings), regularised Coulomb:
+
+    F_fric = (mu_s * |F_gas| + mu_b * (N_upper + N_lower)) * tanh(s_dot / v_f)
+
+    The bearing normal loads come from the horizontal (drag) force F_x at the axle, which bends
+    the sliding tube between its two bearings. With the bearing overlap b = b0 + s and the
+    axle-to-lower-bearing distance a = a0 - s (moment balance about each bearing):
+
+        N_lower = |F_x| * (a + b) / b,      N_upper = |F_x| * a / b.
+
+    tanh(s_dot / v_f) replaces sign(s_dot): the leg is coupled explicitly to the rest of the
+    co-simulation at a 0.1 ms step, and a discontinuous sign() would chatter around s_dot = 0
+    (the friction force would flip by 2*F_c every step). The regularised law has a finite
+    slope F_c / v_f at rest (an equivalent viscous damper), so the explicit step stays stable
+    when F_c / v_f * dt / m_eff < 2; v_f of the order of 1e-3-1e-2 m/s is typical. It cannot
+    hold a static stick (the leg creeps at s_dot ~ v_f * F / F_c), which is acceptable for
+    landing / roll-out runs.
+
+Conventions (fixed, the co-simulation loop relies on them): stroke s >= 0 is compression
+(s = 0 fully extended), s_dot > 0 compressing, F > 0 resists compression (pushes the wheel axle
+down and the leg up). The end stops are not part of this component: outside [0, stroke_max] the
+gas law and the bearing geometry are evaluated at the nearest end of the stroke so the kernel
+stays finite; the loop models top-out / bottoming contacts itself.
+
+Kernel: ``shock_absorber_force(s, s_dot, f_x, p) -> (f_total, f_gas, f_hyd, f_fric)`` [N]
+  s [m], s_dot [m/s], f_x horizontal (drag) force at the axle [N] (sign irrelevant),
+  p = ShockAbsorberParams.as_array() indexed by the SA_* constants below.
+
+Sources: Milwitzky & Cook, NACA Report 1154 (1953) (gas, orifice and bearing-friction terms);
+physics-notes.md section 5.3; De Martin, Jacazio, Sorli, Aerospace 2022, 9, 114, eqs. 7-8
+(where this element sits in the rig model).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "SA_P0",
+    "SA_AREA_GAS",
+    "SA_VOLUME_GAS_EXTENDED",
+    "SA_POLYTROPIC_INDEX",
+    "SA_P_ATM",
+    "SA_AREA_HYDRAULIC",
+    "SA_ORIFICE_AREA_COMPRESSION",
+    "SA_ORIFICE_AREA_REBOUND",
+    "SA_CD_COMPRESSION",
+    "SA_CD_REBOUND",
+    "SA_OIL_DENSITY",
+    "SA_SEAL_FRICTION_COEFFICIENT",
+    "SA_BEARING_FRICTION_COEFFICIENT",
+    "SA_BEARING_OVERLAP_EXTENDED",
+    "SA_AXLE_TO_LOWER_BEARING_EXTENDED",
+    "SA_FRICTION_VELOCITY",
+    "SA_STROKE_MAX",
+    "SA_N_PARAMS",
+    "ShockAbsorberParams",
+    "shock_absorber_force",
+    "gas_force",
+    "static_force",
+    "stroke_at_static_load",
+]
+
+# Indices into the float64 parameter array taken by the kernels.
+SA_P0 = 0
+SA_AREA_GAS = 1
+SA_VOLUME_GAS_EXTENDED = 2
+SA_POLYTROPIC_INDEX = 3
+SA_P_ATM = 4
+SA_AREA_HYDRAULIC = 5
+SA_ORIFICE_AREA_COMPRESSION = 6
+SA_ORIFICE_AREA_REBOUND = 7
+SA_CD_COMPRESSION = 8
+SA_CD_REBOUND = 9
+SA_OIL_DENSITY = 10
+SA_SEAL_FRICTION_COEFFICIENT = 11
+SA_BEARING_FRICTION_COEFFICIENT = 12
+SA_BEARING_OVERLAP_EXTENDED = 13
+SA_AXLE_TO_LOWER_BEARING_EXTENDED = 14
+SA_FRICTION_VELOCITY = 15
+SA_STROKE_MAX = 16
+SA_N_PARAMS = 17
+
+# Fields that must be strictly positive; the rest must be >= 0 (all must be finite).
+_STRICTLY_POSITIVE = (
+    "p0",
+    "area_gas",
+    "volume_gas_extended",
+    "polytropic_index",
+    "area_hydraulic",
+    "orifice_area_compression",
+    "orifice_area_rebound",
+    "cd_compression",
+    "cd_rebound",
+    "oil_density",
+    "bearing_overlap_extended",
+    "axle_to_lower_bearing_extended",
+    "friction_velocity",
+    "stroke_max",
+)
+
+
+@dataclass(frozen=True)
+class ShockAbsorberParams:
+    """Parameters of the oleo-pneumatic shock absorber, SI units.
+
+    p0                              absolute gas precharge pressure at full extension [Pa]
+    area_gas                        pneumatic area A_a [m^2]
+    volume_gas_extended             gas volume at full extension V0 [m^3]
+    polytropic_index                polytropic exponent n [-]
+    p_atm                           outside (atmospheric) pressure on A_a [Pa], >= 0
+    area_hydraulic                  hydraulic area A_h [m^2]
+    orifice_area_compression        net orifice area in compression [m^2]
+    orifice_area_rebound            net orifice area in rebound [m^2]
+    cd_compression                  orifice discharge coefficient in compression [-]
+    cd_rebound                      orifice discharge coefficient in rebound [-]
+    oil_density                     rho [kg/m^3]
+    seal_friction_coefficient       mu_s, seal friction per unit gas force [-], >= 0
+    bearing_friction_coefficient    mu_b, bearing friction coefficient [-], >= 0
+    bearing_overlap_extended        b0, distance between the bearings at s = 0 [m]
+    axle_to_lower_bearing_extended  a0, axle to lower bearing at s = 0 [m]
+    friction_velocity               v_f, tanh regularisation speed [m/s]
+    stroke_max                      usable stroke [m]
+
+    Checks: all finite; p_atm and the friction coefficients >= 0, all others > 0;
+    p0 > p_atm (positive preload); V0 - A_a * stroke_max > 0 (gas never fully squeezed);
+    a0 >= stroke_max (the axle never passes the lower bearing).
+    """
+
+    p0: float
+    area_gas: float
+    volume_gas_extended: float
+    polytropic_index: float
+    p_atm: float
+    area_hydraulic: float
+    orifice_area_compression: float
+    orifice_area_rebound: float
+    cd_compression: float
+    cd_rebound: float
+    oil_density: float
+    seal_friction_coefficient: float
+    bearing_friction_coefficient: float
+    bearing_overlap_extended: float
+    axle_to_lower_bearing_extended: float
+    friction_velocity: float
+    stroke_max: float
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+                raise ValueError(f"{f.name} must be a real number, got {value!r}")
+            value = float(value)
+            if not math.isfinite(value):
+                raise ValueError(f"{f.name} must be finite, got {value!r}")
+            if f.name in _STRICTLY_POSITIVE:
+                if value <= 0.0:
+                    raise ValueError(f"{f.name} must be > 0, got {value!r}")
+            elif value < 0.0:
+                raise ValueError(f"{f.name} must be >= 0, got {value!r}")
+            object.__setattr__(self, f.name, value)
+        if self.p0 <= self.p_atm:
+            raise ValueError(
+                f"p0 (absolute precharge, {self.p0!r} Pa) must exceed p_atm ({self.p_atm!r} Pa)"
+            )
+        if self.volume_gas_extended - self.area_gas * self.stroke_max <= 0.0:
+            raise ValueError(
+                "volume_gas_extended must exceed area_gas * stroke_max "
+                f"({self.volume_gas_extended!r} <= {self.area_gas * self.stroke_max!r} m^3)"
+            )
+        if self.axle_to_lower_bearing_extended < self.stroke_max:
+            raise ValueError(
+                "axle_to_lower_bearing_extended must be >= stroke_max "
+                f"({self.axle_to_lower_bearing_extended!r} < {self.stroke_max!r} m)"
+            )
+
+    def as_array(self) -> np.ndarray:
+        """Float64 parameter array for the kernels, indexed by the SA_* constants."""
+        p = np.empty(SA_N_PARAMS, dtype=np.float64)
+        p[SA_P0] = self.p0
+        p[SA_AREA_GAS] = self.area_gas
+        p[SA_VOLUME_GAS_EXTENDED] = self.volume_gas_extended
+        p[SA_POLYTROPIC_INDEX] = self.polytropic_index
+        p[SA_P_ATM] = self.p_atm
+        p[SA_AREA_HYDRAULIC] = self.area_hydraulic
+        p[SA_ORIFICE_AREA_COMPRESSION] = self.orifice_area_compression
+        p[SA_ORIFICE_AREA_REBOUND] = self.orifice_area_rebound
+        p[SA_CD_COMPRESSION] = self.cd_compression
+        p[SA_CD_REBOUND] = self.cd_rebound
+        p[SA_OIL_DENSITY] = self.oil_density
+        p[SA_SEAL_FRICTION_COEFFICIENT] = self.seal_friction_coefficient
+        p[SA_BEARING_FRICTION_COEFFICIENT] = self.bearing_friction_coefficient
+        p[SA_BEARING_OVERLAP_EXTENDED] = self.bearing_overlap_extended
+        p[SA_AXLE_TO_LOWER_BEARING_EXTENDED] = self.axle_to_lower_bearing_extended
+        p[SA_FRICTION_VELOCITY] = self.friction_velocity
+        p[SA_STROKE_MAX] = self.stroke_max
+        return p
+
+
+@njit(cache=True)
+def gas_force(s, p):
+    """Polytropic gas-spring force F_gas(s) [N]; s [m] is clamped to [0, stroke_max]."""
+    s_c = min(max(s, 0.0), p[SA_STROKE_MAX])
+    a_a = p[SA_AREA_GAS]
+    v0 = p[SA_VOLUME_GAS_EXTENDED]
+    return p[SA_P0] * a_a * (v0 / (v0 - a_a * s_c)) ** p[SA_POLYTROPIC_INDEX] - p[SA_P_ATM] * a_a
+
+
+@njit(cache=True)
+def shock_absorber_force(s, s_dot, f_x, p):
+    """Shock-absorber force and its parts, (f_total, f_gas, f_hyd, f_fric) [N].
+
+    s stroke [m] (>= 0 compression), s_dot stroke rate [m/s] (> 0 compressing),
+    f_x horizontal force at the axle [N], p = ShockAbsorberParams.as_array().
+    Positive forces resist compression.
+    """
+    f_gas = gas_force(s, p)
+
+    # Hydraulic orifice damping, compression or rebound orifice.
+    if s_dot > 0.0:
+        cd = p[SA_CD_COMPRESSION]
+        a_o = p[SA_ORIFICE_AREA_COMPRESSION]
+    else:
+        cd = p[SA_CD_REBOUND]
+        a_o = p[SA_ORIFICE_AREA_REBOUND]
+    a_h = p[SA_AREA_HYDRAULIC]
+    f_hyd = p[SA_OIL_DENSITY] * a_h * a_h * a_h / (2.0 * cd * cd * a_o * a_o) * s_dot * abs(s_dot)
+
+    # Seal + bearing friction, regularised Coulomb.
+    s_c = min(max(s, 0.0), p[SA_STROKE_MAX])
+    b = p[SA_BEARING_OVERLAP_EXTENDED] + s_c
+    a = p[SA_AXLE_TO_LOWER_BEARING_EXTENDED] - s_c
+    fx = abs(f_x)
+    n_lower = fx * (a + b) / b
+    n_upper = fx * a / b
+    f_coulomb = (
+        p[SA_SEAL_FRICTION_COEFFICIENT] * abs(f_gas)
+        + p[SA_BEARING_FRICTION_COEFFICIENT] * (n_upper + n_lower)
+    )
+    f_fric = f_coulomb * math.tanh(s_dot / p[SA_FRICTION_VELOCITY])
+
+    return f_gas + f_hyd + f_fric, f_gas, f_hyd, f_fric
+
+
+def static_force(params: ShockAbsorberParams, s: float) -> float:
+    """Static (s_dot = 0) shock-absorber force at stroke s [m], i.e. F_gas(s) [N].
+
+    Plain-Python helper for initialisation and tests; s must lie in [0, stroke_max].
+    """
+    s = float(s)
+    if not (0.0 <= s <= params.stroke_max):
+        raise ValueError(f"s must lie in [0, stroke_max={params.stroke_max!r}] m, got {s!r}")
+    return float(gas_force(s, params.as_array()))
+
+
+def stroke_at_static_load(params: ShockAbsorberParams, force: float) -> float:
+    """Stroke s [m] at which the static force equals ``force`` [N] (inverse of static_force).
+
+    Returns 0.0 when force does not exceed the preload (p0 - p_atm) * A_a (the leg stays fully
+    extended on its top-out stop). Raises ValueError when force exceeds the static force at
+    stroke_max (the leg would bottom). Solved with scipy's brentq on [0, stroke_max] (the static
+    curve is strictly increasing there), to ~1e-15 m.
+    """
+    from scipy.optimize import brentq
+
+    force = float(force)
+    if not math.isfinite(force):
+        raise ValueError(f"force must be finite, got {force!r}")
+    f_min = static_force(params, 0.0)
+    f_max = static_force(params, params.stroke_max)
+    if force <= f_min:
+        return 0.0
+    if force > f_max:
+        raise ValueError(
+            f"force {force!r} N exceeds the static force at stroke_max ({f_max!r} N): the leg bottoms"
+        )
+    p = params.as_array()
+    return float(
+        brentq(lambda s: gas_force(s, p) - force, 0.0, params.stroke_max, xtol=1e-15, rtol=8.9e-16)
+    )
