@@ -118,6 +118,7 @@ def write_recording(
     recording_id: str = "run",
     application_id: str = "elisa_twin",
     chunk: int = 5000,
+    pose_times=None,
 ) -> None:
     """Write rig geometry, body poses and signals of one run to the rerun file ``path``.
 
@@ -130,6 +131,8 @@ def write_recording(
     signals: name -> (N,) values. Non-finite values are allowed (they are data).
     units: optional name -> unit string, shown in the series name as ``"name [unit]"``.
     chunk: rows per ``send_columns`` call.
+    pose_times: (M,) seconds of the body poses when they are sampled slower than the signals
+        (default: ``times``, then poses are (N, ...)).
 
     Raises ValueError on inconsistent input, before anything is written.
     """
@@ -140,7 +143,8 @@ def write_recording(
     ns = _times_ns(times)
     n = ns.size
     bodies = body_entity_names(model)
-    poses = _check_poses(body_poses, n, bodies)
+    pose_ns = ns if pose_times is None else _times_ns(pose_times)
+    poses = _check_poses(body_poses, pose_ns.size, bodies)
     sigs = _check_signals(signals, n)
     units = dict(units or {})
 
@@ -167,24 +171,28 @@ def write_recording(
         for name, label in ((s, f"{s} [{units[s]}]" if units.get(s) else s) for s in sigs):
             rec.log(f"signals/{entity_part(name)}", rr.SeriesLines(names=[label]), static=True, strict=True)
 
-        td = ns.astype("timedelta64[ns]")
-        for s in range(0, n, chunk):
-            e = min(s + chunk, n)
-            tc = rr.TimeColumn(TIMELINE, duration=td[s:e])
-            for name, (pos, quat) in poses.items():
-                rec.send_columns(
-                    f"rig/{entity_part(name)}",
-                    indexes=[tc],
-                    columns=rr.Transform3D.columns(translation=pos[s:e], quaternion=quat[s:e][:, [1, 2, 3, 0]]),
-                    strict=True,
-                )
-            for name, v in sigs.items():
-                rec.send_columns(
-                    f"signals/{entity_part(name)}",
-                    indexes=[tc],
-                    columns=rr.Scalars.columns(scalars=v[s:e]),
-                    strict=True,
-                )
+        for stamps, series in ((pose_ns, "poses"), (ns, "signals")):
+            td = stamps.astype("timedelta64[ns]")
+            for s in range(0, stamps.size, chunk):
+                e = min(s + chunk, stamps.size)
+                tc = rr.TimeColumn(TIMELINE, duration=td[s:e])
+                if series == "poses":
+                    for name, (pos, quat) in poses.items():
+                        rec.send_columns(
+                            f"rig/{entity_part(name)}",
+                            indexes=[tc],
+                            columns=rr.Transform3D.columns(translation=pos[s:e],
+                                                           quaternion=quat[s:e][:, [1, 2, 3, 0]]),
+                            strict=True,
+                        )
+                else:
+                    for name, v in sigs.items():
+                        rec.send_columns(
+                            f"signals/{entity_part(name)}",
+                            indexes=[tc],
+                            columns=rr.Scalars.columns(scalars=v[s:e]),
+                            strict=True,
+                        )
         rec.flush()
     except BaseException:
         rec.disconnect()

@@ -1,0 +1,133 @@
+"""`elisa-twin`: run scenarios, list what ships, check data files, benchmark.
+
+    elisa-twin run SCENARIO [--out DIR] [--set KEY=VALUE ...] [--duration T] [--no-rerun] [--quiet]
+    elisa-twin list
+    elisa-twin check FILE [FILE ...]
+    elisa-twin bench [--duration T]
+
+Bad input is reported as one line `error: <file>: key '<key>': <reason>` with exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .errors import UserError
+
+
+def _cmd_run(args) -> int:
+    from .run import parse_set, run_scenario
+    from .units import to_si
+    sets = parse_set(args.set or [])
+    duration = None
+    if args.duration is not None:
+        try:
+            duration = to_si(args.duration, "s")
+        except ValueError as exc:
+            raise UserError(str(exc), file="--duration") from None
+        if duration <= 0:
+            raise UserError("must be positive", file="--duration")
+    name = Path(args.scenario).stem if args.scenario.endswith(".toml") else args.scenario
+    out = Path(args.out) if args.out else Path("runs") / name
+    summary = run_scenario(args.scenario, out, sets=sets, duration=duration, rerun=not args.no_rerun,
+                           progress=not args.quiet)
+    if not args.quiet:
+        keys = ("sim_time_s", "wall_time_s", "realtime_factor", "peak_force_hla_n", "peak_tire_force_n",
+                "force_tracking_rms_n", "stopping_time_s", "stopping_distance_m")
+        print(f"wrote {out}/ (signals.parquet, summary.json, params.resolved.toml"
+              f"{', recording.rrd' if not args.no_rerun else ''})")
+        for key in keys:
+            if key in summary:
+                print(f"  {key:<24} {summary[key]:.6g}")
+    return 0
+
+
+def _cmd_list(args) -> int:
+    from .params import read_toml
+    from .paths import RIGS_DIR, SCENARIOS_DIR
+    for title, folder in (("scenarios", SCENARIOS_DIR), ("rigs", RIGS_DIR)):
+        print(f"{title}:")
+        for path in sorted(folder.glob("*.toml")):
+            doc = read_toml(path)
+            desc = doc.get("description", f"variant of {doc['base']}" if "base" in doc else "")
+            print(f"  {path.stem:<24} {desc}")
+    return 0
+
+
+def check_file(path: str) -> str:
+    """Validate one rig or scenario file; returns its kind or raises UserError."""
+    from .params import load_rig, read_toml
+    from .run import resolve_inputs
+    doc = read_toml(Path(path))
+    if "scenario" in doc and isinstance(doc["scenario"], dict) or "descent" in doc or "force_command" in doc:
+        inputs = resolve_inputs(path)
+        from .loop import Twin
+        Twin(inputs.rig, inputs.scenario)           # rates, stability checks and the model build
+        return "scenario"
+    rig = load_rig(path)
+    from .mujoco_rig import build_model
+    build_model(rig)
+    return "rig"
+
+
+def _cmd_check(args) -> int:
+    failed = 0
+    for path in args.files:
+        try:
+            kind = check_file(path)
+            print(f"ok     {path} ({kind})")
+        except UserError as exc:
+            failed += 1
+            print(f"error: {exc.one_line()}", file=sys.stderr)
+    return 2 if failed else 0
+
+
+def _cmd_bench(args) -> int:
+    from .bench import benchmark
+    from .units import to_si
+    figures = benchmark(duration=to_si(args.duration, "s") if args.duration else None)
+    print(json.dumps(figures, indent=2) if args.json else "\n".join(f"{k:<34} {v}" for k, v in figures.items()))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="elisa-twin", description="Digital twin of the E-LISA landing-gear iron bird")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a scenario and write its outputs")
+    r.add_argument("scenario", help="shipped scenario name, a scenario .toml, or a run's params.resolved.toml")
+    r.add_argument("--out", help="output folder (default runs/<scenario>)")
+    r.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a rig key (drum.diameter=\"2.2 m\") or a scenario key (scenario.duration=5)")
+    r.add_argument("--duration", help="simulated time, e.g. 5 or \"5 s\" (default: the scenario's)")
+    r.add_argument("--no-rerun", action="store_true", help="do not write recording.rrd")
+    r.add_argument("--quiet", action="store_true", help="no progress line, no summary print")
+    r.set_defaults(func=_cmd_run)
+    ls = sub.add_parser("list", help="list shipped scenarios and rigs")
+    ls.set_defaults(func=_cmd_list)
+    c = sub.add_parser("check", help="validate rig or scenario files")
+    c.add_argument("files", nargs="+")
+    c.set_defaults(func=_cmd_check)
+    b = sub.add_parser("bench", help="real-time factor and step-cost ratio of landing-dry-55")
+    b.add_argument("--duration", help="simulated time of the timed run (default: the whole scenario)")
+    b.add_argument("--json", action="store_true")
+    b.set_defaults(func=_cmd_bench)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except UserError as exc:
+        print(f"error: {exc.one_line()}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("error: interrupted; nothing was written", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

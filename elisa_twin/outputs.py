@@ -1,0 +1,123 @@
+"""A run's outputs (DESIGN §6): signals.parquet, summary.json, params.resolved.toml, recording.rrd.
+
+Everything is written into a temporary sibling folder and moved into place only when complete,
+so an interrupted or failed run leaves nothing half-written. An existing output folder is replaced
+only if it holds a previous run (a `summary.json`) or is empty.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shutil
+import tempfile
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import tomli_w
+
+from .errors import UserError
+from .loop import RunResult
+from .sequencer import BRAKING, LOADING, PHASES, STANDSTILL
+
+PACKAGES = ("elisa-twin", "mujoco", "numpy", "numba", "scipy", "rerun-sdk", "pint", "pydantic", "pyarrow")
+
+
+def package_versions() -> dict[str, str]:
+    out = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def signals_table(result: RunResult) -> pa.Table:
+    fields = [pa.field(name, pa.float64(), metadata={"unit": result.units[name]}) for name in result.signals]
+    schema = pa.schema(fields, metadata={"source": "elisa-twin", "time_column": "time"})
+    return pa.Table.from_arrays([pa.array(v) for v in result.signals.values()], schema=schema)
+
+
+def write_parquet(result: RunResult, path: Path) -> None:
+    pq.write_table(signals_table(result), path, compression="zstd", write_statistics=False)
+
+
+def summarize(result: RunResult) -> dict:
+    """Key figures of a run, computed from the recorded signals (SI units, names say which)."""
+    s, ev = result.signals, result.events
+    t = s["time"]
+    phase = s["phase"]
+    out: dict = {
+        "phases_reached": [PHASES[int(p)] for p in np.unique(phase)],
+        "events_s": {k: round(v, 6) for k, v in ev.items()},
+        "peak_force_hla_n": float(np.max(s["force_hla"])),
+        "peak_tire_force_n": float(np.max(s["tire_force"])),
+        "peak_shock_stroke_m": float(np.max(s["shock_stroke"])),
+    }
+    loaded = (phase >= LOADING) & (phase <= STANDSTILL)
+    if loaded.any():
+        err = s["force_hla"][loaded] - s["force_cmd"][loaded]
+        out["force_tracking_rms_n"] = float(np.sqrt(np.mean(err ** 2)))
+        out["force_tracking_max_abs_n"] = float(np.max(np.abs(err)))
+    if "touchdown" in ev:
+        i = int(np.searchsorted(t, ev["touchdown"]))
+        out["touchdown_tip_speed_m_s"] = float(s["drum_tip_speed"][i])
+        rolling = np.nonzero((t > ev["touchdown"]) & (np.abs(s["slip"]) < 0.05))[0]
+        if rolling.size:
+            out["wheel_spin_up_time_s"] = float(t[rolling[0]] - ev["touchdown"])
+    if "braking" in ev:
+        start = ev["braking"]
+        end = ev.get("standstill", float(t[-1]))
+        sel = (t >= start) & (t <= end)
+        v = s["drum_tip_speed"][sel]
+        out["braking_start_tip_speed_m_s"] = float(v[0])
+        out["stopping_distance_m"] = float(np.trapezoid(v, t[sel]))
+        out["stopping_time_s"] = float(end - start)
+        out["reached_standstill"] = "standstill" in ev
+        out["mean_deceleration_m_s2"] = float((v[0] - v[-1]) / max(end - start, 1e-12))
+        braking = phase == BRAKING
+        out["max_slip_braking"] = float(np.max(s["slip"][braking])) if braking.any() else 0.0
+        out["peak_brake_torque_n_m"] = float(np.max(s["brake_torque"]))
+    return out
+
+
+def prepare_out_dir(out: Path) -> None:
+    """Refuse an output folder that exists and is neither empty nor a previous run."""
+    if out.exists():
+        if not out.is_dir():
+            raise UserError("exists and is not a folder", file=str(out))
+        if any(out.iterdir()) and not (out / "summary.json").is_file():
+            raise UserError("exists, is not empty and is not a previous run folder (no summary.json); "
+                            "choose another --out", file=str(out))
+
+
+def write_run(out: Path, result: RunResult, summary: dict, resolved: dict, model=None, rerun: bool = True,
+              recording_id: str = "run") -> None:
+    """Write all outputs into `out` atomically (temporary folder, then rename)."""
+    out = Path(out)
+    prepare_out_dir(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    tmp.chmod(0o777 & ~umask)            # mkdtemp makes 0700; a run folder is an ordinary folder
+    try:
+        write_parquet(result, tmp / "signals.parquet")
+        (tmp / "params.resolved.toml").write_text(tomli_w.dumps(resolved))
+        if rerun and model is not None:
+            from viz import write_recording
+            write_recording(tmp / "recording.rrd", model, result.signals["time"], result.poses,
+                            {k: v for k, v in result.signals.items() if k != "time"}, units=result.units,
+                            recording_id=recording_id, pose_times=result.pose_times)
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=False) + "\n")
+        if out.exists():
+            shutil.rmtree(out)
+        os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise

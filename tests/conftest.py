@@ -1,0 +1,21 @@
+"""Shared fixtures: the baseline rig, shipped scenarios, short runs."""
+
+from __future__ import annotations
+
+import pytest
+
+from elisa_twin.params import load_rig
+from elisa_twin.run import resolve_inputs, simulate
+
+
+@pytest.fixture(scope="session")
+def baseline():
+    return load_rig("baseline")
+
+
+@pytest.fixture(scope="session")
+def landing_run():
+    """The whole landing-dry-55 scenario (about 5 s of wall time)."""
+    inputs = resolve_inputs("landing-dry-55")
+    twin, result, summary = simulate(inputs, progress=False)
+    return twin, result, summary
