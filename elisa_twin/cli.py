@@ -25,7 +25,8 @@ def _cmd_run(args) -> int:
     duration = None
     if args.duration is not None:
         try:
-            duration = to_si(args.duration, "s")
+            text = args.duration.strip()
+            duration = to_si(float(text) if text.replace(".", "", 1).isdigit() else text, "s")
         except ValueError as exc:
             raise UserError(str(exc), file="--duration") from None
         if duration <= 0:

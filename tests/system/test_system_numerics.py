@@ -1,0 +1,61 @@
+"""Determinism (bit-identical Parquet) and convergence in the base time step."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from elisa_twin.run import resolve_inputs, run_scenario, simulate
+
+
+def test_identical_inputs_give_bit_identical_parquet(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    for out in (a, b):
+        run_scenario("sine-5kN-2Hz", out, duration=2.5, rerun=False, progress=False)
+    assert (a / "signals.parquet").read_bytes() == (b / "signals.parquet").read_bytes()
+    assert (a / "params.resolved.toml").read_bytes() == (b / "params.resolved.toml").read_bytes()
+
+
+def test_rerun_from_resolved_parameters_is_exact(tmp_path):
+    run_scenario("sine-5kN-2Hz", tmp_path / "a", duration=2.0, rerun=False, progress=False,
+                 sets={"tire.stiffness": "1.5 MN/m"})
+    run_scenario(tmp_path / "a" / "params.resolved.toml", tmp_path / "b", duration=2.0, rerun=False, progress=False)
+    assert (tmp_path / "a" / "signals.parquet").read_bytes() == (tmp_path / "b" / "signals.parquet").read_bytes()
+
+
+def _run(scenario, dt, duration, extra=None):
+    sets = {"simulation.timestep": dt, **(extra or {})}
+    _, result, _ = simulate(resolve_inputs(scenario, sets), duration=duration, progress=False)
+    return result.signals
+
+
+def _compare(coarse, fine, keys_tol):
+    """Fine run sampled at the coarse run's instants. For each key, (max, rms) tolerances on the
+    deviation relative to the signal's range: the max bounds the touchdown transient, the rms the rest."""
+    t = coarse["time"]
+    idx = np.searchsorted(fine["time"], t - 1e-12)
+    assert np.allclose(fine["time"][idx], t, atol=1e-9)
+    for key, (tol_max, tol_rms) in keys_tol.items():
+        span = np.ptp(coarse[key]) or 1.0
+        dev = np.abs(fine[key][idx] - coarse[key]) / span
+        assert dev.max() < tol_max, f"{key}: halving the step moved it by {dev.max():.2%} of its range (max)"
+        rms = float(np.sqrt(np.mean(dev ** 2)))
+        assert rms < tol_rms, f"{key}: halving the step moved it by {rms:.3%} of its range (rms)"
+
+
+def test_halving_the_step_moves_the_loaded_sine_response_little():
+    """sine-5kN-2Hz to 3 s (touchdown, loading, sine): 0.1 ms vs 0.05 ms base step."""
+    coarse = _run("sine-5kN-2Hz", 1e-4, 3.0)
+    fine = _run("sine-5kN-2Hz", 5e-5, 3.0)
+    _compare(coarse, fine, {"force_hla": (0.01, 0.001), "tire_force": (0.05, 0.005), "platform_z": (0.01, 0.005),
+                            "shock_stroke": (0.015, 0.005)})
+
+
+@pytest.mark.slow
+def test_halving_the_step_moves_the_landing_little():
+    """landing-dry-55 through touchdown (wheel spin-up at slip 1) and into braking."""
+    coarse = _run("landing-dry-55", 1e-4, 7.0)
+    fine = _run("landing-dry-55", 5e-5, 7.0)
+    _compare(coarse, fine, {"force_hla": (0.01, 0.001), "tire_force": (0.05, 0.005), "platform_z": (0.01, 0.005),
+                            "shock_stroke": (0.015, 0.005), "drum_tip_speed": (0.002, 0.0005),
+                            "wheel_tip_speed": (0.02, 0.002), "slip": (0.02, 0.002)})
