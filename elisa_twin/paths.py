@@ -13,11 +13,12 @@ SCENARIOS_DIR = DATA_DIR / "scenarios"
 
 
 def mjcf_dir() -> Path:
-    """The folder holding rig.xml: `<checkout>/mjcf` or, in a wheel, `elisa_twin/mjcf`."""
-    for candidate in (PACKAGE_DIR.parent / "mjcf", PACKAGE_DIR / "mjcf"):
-        if (candidate / "rig.xml").is_file():
-            return candidate
-    raise UserError("cannot find the MJCF model rig.xml (neither <checkout>/mjcf nor elisa_twin/mjcf)")
+    """The folder holding rig.xml: `elisa_twin/mjcf`, a symlink to `<checkout>/mjcf` in a checkout and a
+    copy of it in a wheel install."""
+    folder = PACKAGE_DIR / "mjcf"
+    if not (folder / "rig.xml").is_file():
+        raise UserError(f"cannot find the MJCF model: {folder / 'rig.xml'} is missing")
+    return folder
 
 
 def shipped_names(folder: Path) -> list[str]:
