@@ -82,8 +82,10 @@ def build_spec(rig: Rig) -> mujoco.MjSpec:
     spec.geom("drum_mark").size = [0.1 * R, rig.drum.width / 2 + 0.005, 0.03]
     spec.geom("drum_shaft").size = [0.08, rig.drum.width / 2 + 0.35, 0]
     spec.joint("drum_spin").damping = [rig.drum.bearing_damping, 0, 0]
-    spec.geom("drum_pedestal").size = [0.3, 0.45, max(drum_z - 0.1, 0.05) / 2]
-    spec.geom("drum_pedestal").pos = [0, 0, 0.1 + max(drum_z - 0.1, 0.05) / 2]
+    pedestal_h = max(drum_z - 0.1, 0.05) / 2
+    for side, sign in (("left", 1), ("right", -1)):
+        spec.geom(f"drum_pedestal_{side}").size = [0.2, 0.12, pedestal_h]
+        spec.geom(f"drum_pedestal_{side}").pos = [0, sign * (rig.drum.width / 2 + 0.3), 0.1 + pedestal_h]
 
     wheel = spec.body("wheel")
     wheel.mass = rig.wheel.mass
@@ -158,11 +160,16 @@ def build_spec(rig: Rig) -> mujoco.MjSpec:
 
     # ---- frame around it --------------------------------------------------------------------------
     half_h = beam_z / 2
-    for name in ("front_left", "front_right", "back_left", "back_right"):
+    col_x = max(0.85, R + 0.25)                   # columns clear of the drum
+    for name, sx, sy in (("front_left", 1, 1), ("front_right", 1, -1), ("back_left", -1, 1), ("back_right", -1, -1)):
         g = spec.geom(f"frame_column_{name}")
-        g.pos = [g.pos[0], g.pos[1], half_h]
+        g.pos = [sx * col_x, sy * 0.65, half_h]
         g.size = [0.08, 0.08, half_h]
     spec.geom("frame_crossbeam").pos = [0, 0, beam_z]
+    spec.geom("frame_crossbeam").size = [col_x + 0.1, 0.75, 0.08]
+    fly_x = R + rig.inertia_disks.diameter / 2 + 0.3
+    spec.geom("frame_base").size = [max(col_x, fly_x + rig.inertia_disks.diameter / 2) + 0.2, 1.0, 0.05]
+    spec.geom("frame_base").pos = [-(fly_x + rig.inertia_disks.diameter / 2 - col_x) / 2, 0, 0.05]
 
     # ---- inertia disks on the geared flywheel ---------------------------------------------------
     disks = rig.inertia_disks

@@ -56,8 +56,8 @@
 
   <worldbody>
     <light name="key_light" pos="3 -4 7" dir="-0.4 0.5 -0.8" directional="true"/>
-    <camera name="side" pos="0 -8.5 2.8" xyaxes="1 0 0 0 0.25 1"/>
-    <camera name="front" pos="7.5 0 2.8" xyaxes="0 1 0 -0.25 0 1"/>
+    <camera name="side" pos="-0.6 -9.5 2.6" xyaxes="1 0 0 0 0 1"/>
+    <camera name="front" pos="9.0 0 2.6" xyaxes="0 1 0 0 0 1"/>
 
     <!-- static frame: base, columns, crossbeam and the two guide rails -->
     <geom name="frame_base" class="frame" type="box" pos="0 0 0.05" size="1.8 1.0 0.05"/>
@@ -68,7 +68,8 @@
     <geom name="frame_crossbeam" class="frame" type="box" pos="0 0 4.7" size="0.95 0.75 0.08"/>
     <geom name="guide_rail_left" class="steel" type="box" pos="0 0.47 3.4" size="0.03 0.03 1.0"/>
     <geom name="guide_rail_right" class="steel" type="box" pos="0 -0.47 3.4" size="0.03 0.03 1.0"/>
-    <geom name="drum_pedestal" class="frame" type="box" pos="0 0 0.55" size="0.3 0.45 0.45"/>
+    <geom name="drum_pedestal_left" class="frame" type="box" pos="0 0.55 0.6" size="0.2 0.12 0.5"/>
+    <geom name="drum_pedestal_right" class="frame" type="box" pos="0 -0.55 0.6" size="0.2 0.12 0.5"/>
 
     <body name="hla_cylinder" pos="0 0 4.5" childclass="rig">
       <joint name="cylinder_mount" type="slide" axis="0 0 1" stiffness="1.5e8" damping="1.3e4"/>
