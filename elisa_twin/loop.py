@@ -57,8 +57,12 @@ SIGNALS: dict[str, str] = {
     "wheel_tip_speed": "m/s", "effective_radius": "m", "shock_force": "N", "shock_gas_force": "N",
     "shock_hydraulic_force": "N", "shock_friction_force": "N", "shock_stroke_rate": "m/s",
     "drum_motor_torque": "N*m", "wheel_rolling_resistance": "N*m", "drum_rolling_resistance": "N*m",
-    "x_rw": "m",
+    "x_rw": "m", "load_cell_force": "N",
 }
+#: joint coordinates recorded too (m for slides, rad for hinges): the recording can be rebuilt from them
+JOINT_SIGNALS = {"q_cylinder_mount": "m", "q_rod_slide": "m", "q_platform_slide": "m", "q_leg_mount": "m",
+                 "q_shock_stroke": "m", "q_wheel_spin": "rad", "q_drum_spin": "rad", "q_flywheel_spin": "rad"}
+SIGNALS.update(JOINT_SIGNALS)
 _COL = {name: i for i, name in enumerate(SIGNALS)}
 
 
@@ -194,7 +198,14 @@ class Twin:
         tendon_damping, wrap_prm = m.tendon_damping, m.wrap_prm
         slip_tendon, slip_wrap = a.tire_slip_tendon, a.tire_slip_wrap
         i_hla, i_brake, i_motor = int(cadr[P.A_HLA]), int(cadr[P.A_BRAKE]), int(cadr[P.A_MOTOR])
-        sa_p, tire_p, R = self.sa_p, self.tire_p, self.drum_radius
+        sa_p, tire_p = self.sa_p, self.tire_p
+        rig_p = np.zeros(P.N_RIG)
+        rig_p[P.R_DRUM_RADIUS] = self.drum_radius
+        rig_p[P.R_ATTACH_K] = self.rig.hla.rod_attachment_stiffness
+        rig_p[P.R_ATTACH_C] = self.rig.hla.rod_attachment_damping
+        joint_qadr = np.append(qadr, a.flywheel_qpos if a.flywheel_qpos >= 0 else -1)
+        has_fly = a.flywheel_qpos >= 0
+        c_joint = _COL["q_cylinder_mount"]
         out = P.new_output()
         hla, brake, drive, seq = self.hla, self.brake, self.drive, self.sequencer
         cmd = seq.out
@@ -208,7 +219,7 @@ class Twin:
             t = k * dt
             mujoco.mj_step1(m, d)
             P.plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, slip_tendon, slip_wrap,
-                         R, sa_p, tire_p, x_rw, x_rw_dot, out)
+                         rig_p, sa_p, tire_p, x_rw, x_rw_dot, out)
             meas.wheel_speed = out[P.O_WHEEL_SPEED]     # read by the brake every base step
             if k % n_ctrl == 0:                          # the rest is sampled by the RT computer
                 meas.t = t
@@ -261,6 +272,9 @@ class Twin:
                 r[27] = out[P.O_WHEEL_RR]
                 r[28] = out[P.O_DRUM_RR]
                 r[29] = x_rw
+                r[30] = out[P.O_LOAD_CELL]
+                r[c_joint:c_joint + 7] = qpos[qadr]
+                r[c_joint + 7] = qpos[joint_qadr[7]] if has_fly else 0.0
                 row += 1
                 if k % n_pose == 0:
                     pose_t[prow] = t

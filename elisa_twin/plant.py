@@ -31,13 +31,20 @@ A_HLA, A_SHOCK, A_TIRE_N, A_TRACTION, A_WHEEL_RR, A_BRAKE, A_DRUM_RR, A_MOTOR = 
 # slots of the output array
 (O_DELTA, O_FN, O_FT, O_MU, O_SLIP, O_REFF, O_FSA, O_FGAS, O_FHYD, O_FFRIC, O_VDRUM, O_VWHEEL,
  O_STROKE, O_STROKE_RATE, O_PLATFORM_Z, O_PLATFORM_V, O_HLA_STROKE, O_HLA_STROKE_RATE,
- O_WHEEL_SPEED, O_DRUM_SPEED, O_WHEEL_RR, O_DRUM_RR, N_OUT) = range(23)
+ O_WHEEL_SPEED, O_DRUM_SPEED, O_WHEEL_RR, O_DRUM_RR, O_LOAD_CELL, N_OUT) = range(24)
+# slots of the rig-constant array
+R_DRUM_RADIUS, R_ATTACH_K, R_ATTACH_C, N_RIG = range(4)
 
 
 @njit(cache=True)
 def plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, slip_tendon, slip_wrap,
-               drum_radius, sa_p, tire_p, x_rw, x_rw_dot, out):
-    """Evaluate the test-article forces at the current state and write them into `ctrl`."""
+               rig_p, sa_p, tire_p, x_rw, x_rw_dot, out):
+    """Evaluate the test-article forces at the current state and write them into `ctrl`.
+
+    The load cell sits in the rod-platform attachment: its force (> 0 pushing the platform down) is
+    -(k (q_rod - q_platform) + c (v_rod - v_platform)) with the attachment's stiffness and damping.
+    """
+    drum_radius = rig_p[R_DRUM_RADIUS]
     q_pl = qpos[qadr[J_PLATFORM]]
     q_leg = qpos[qadr[J_LEG]]
     s = qpos[qadr[J_STROKE]]
@@ -88,6 +95,7 @@ def plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, sli
     out[O_DRUM_SPEED] = w_d
     out[O_WHEEL_RR] = t_wrr
     out[O_DRUM_RR] = t_drr
+    out[O_LOAD_CELL] = -(rig_p[R_ATTACH_K] * (qpos[qadr[J_ROD]] - q_pl) + rig_p[R_ATTACH_C] * (qvel[vadr[J_ROD]] - v_pl))
 
 
 def new_output() -> np.ndarray:
