@@ -4,6 +4,9 @@
     elisa-twin list
     elisa-twin check FILE [FILE ...]
     elisa-twin bench [--duration T]
+    elisa-twin diff RIG_A RIG_B
+    elisa-twin sweep SWEEP.toml [--workers N] [--cluster ADDRESS] [--out DIR]
+    elisa-twin compare RUN_A RUN_B [--tolerances FILE] [--out DIR]
 
 Bad input is reported as one line `error: <file>: key '<key>': <reason>` with exit code 2.
 """
@@ -94,6 +97,35 @@ def _cmd_bench(args) -> int:
     return 0
 
 
+def _cmd_diff(args) -> int:
+    from .params import diff_rigs, load_rig
+    rows = diff_rigs(load_rig(args.rig_a), load_rig(args.rig_b))
+    if not rows:
+        print(f"{args.rig_a} and {args.rig_b} have identical parameters")
+        return 0
+    width = max(len(r[0]) for r in rows)
+    print(f"{'key':<{width}}  {args.rig_a:>16}  {args.rig_b:>16}  unit")
+    for key, va, vb, unit in rows:
+        print(f"{key:<{width}}  {va!s:>16}  {vb!s:>16}  {unit}")
+    return 0
+
+
+def _cmd_sweep(args) -> int:
+    from .sweep import sweep
+    out = Path(args.out) if args.out else Path("runs") / Path(args.sweep).stem
+    info = sweep(args.sweep, out, workers=args.workers, cluster=args.cluster, progress=not args.quiet)
+    print(f"wrote {out}/sweep.parquet ({info['cases']} cases, {info['ran']} run now, "
+          f"{len(info['failed'])} failed) in {info['wall_time_s']:.1f} s")
+    return 1 if info["failed"] else 0
+
+
+def _cmd_compare(args) -> int:
+    from .compare import compare_runs, format_report
+    report = compare_runs(args.run_a, args.run_b, args.tolerances, Path(args.out) if args.out else None)
+    print(format_report(report))
+    return 0 if report["ok"] else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="elisa-twin", description="Digital twin of the E-LISA landing-gear iron bird")
     sub = p.add_subparsers(dest="command", required=True)
@@ -111,6 +143,23 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("check", help="validate rig or scenario files")
     c.add_argument("files", nargs="+")
     c.set_defaults(func=_cmd_check)
+    df = sub.add_parser("diff", help="list the parameters that differ between two rigs, with units")
+    df.add_argument("rig_a")
+    df.add_argument("rig_b")
+    df.set_defaults(func=_cmd_diff)
+    sw = sub.add_parser("sweep", help="run a scenario over a grid / list / random sample of parameters")
+    sw.add_argument("sweep", help="sweep .toml")
+    sw.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    sw.add_argument("--cluster", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786")
+    sw.add_argument("--out", help="output folder (default runs/<sweep>)")
+    sw.add_argument("--quiet", action="store_true")
+    sw.set_defaults(func=_cmd_sweep)
+    cp = sub.add_parser("compare", help="compare two runs signal by signal; exit 1 when a tolerance is exceeded")
+    cp.add_argument("run_a")
+    cp.add_argument("run_b")
+    cp.add_argument("--tolerances", help="TOML file of per-signal tolerances")
+    cp.add_argument("--out", help="folder for compare.json and overlay plots")
+    cp.set_defaults(func=_cmd_compare)
     b = sub.add_parser("bench", help="real-time factor and step-cost ratio of landing-dry-55")
     b.add_argument("--duration", help="simulated time of the timed run (default: the whole scenario)")
     b.add_argument("--json", action="store_true")

@@ -298,5 +298,40 @@ def resolved_document(model: BaseModel) -> dict[str, Any]:
     return out
 
 
+def flatten(doc: dict, prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in doc.items():
+        if isinstance(value, dict):
+            out.update(flatten(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def diff_rigs(a: Rig, b: Rig) -> list[tuple[str, Any, Any, str]]:
+    """(dotted key, value in a, value in b, SI unit) for every parameter that differs."""
+    fa, fb = flatten(a.model_dump()), flatten(b.model_dump())
+    rows = []
+    for key in sorted(set(fa) | set(fb)):
+        if key in ("name", "description"):
+            continue
+        if fa.get(key) != fb.get(key):
+            rows.append((key, fa.get(key), fb.get(key), unit_of(Rig, key) or ""))
+    return rows
+
+
+def unit_of(model: type[BaseModel], dotted: str) -> str | None:
+    """SI unit of a dotted key of a schema (`drum.diameter` -> 'm'), None when it has none."""
+    parts = dotted.split(".")
+    for part in parts[:-1]:
+        info = model.model_fields.get(part)
+        ann = getattr(info, "annotation", None)
+        ann = next((a for a in getattr(ann, "__args__", ()) if isinstance(a, type) and issubclass(a, BaseModel)), ann)
+        if not (isinstance(ann, type) and issubclass(ann, BaseModel)):
+            return None
+        model = ann
+    return field_unit(model, parts[-1]) if parts[-1] in model.model_fields else None
+
+
 def params_sha256(doc: dict[str, Any]) -> str:
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()

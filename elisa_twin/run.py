@@ -95,11 +95,13 @@ def simulate(inputs: Inputs, duration: float | None = None, progress: bool = Tru
     return twin, result, summary
 
 
-def run_scenario(scenario_ref, out: Path, sets=None, duration=None, rerun=True, progress=True) -> dict:
+def run_scenario(scenario_ref, out: Path, sets=None, duration=None, rerun=True, progress=True,
+                 extra_summary: dict | None = None) -> dict:
     inputs = resolve_inputs(scenario_ref, sets)
     from .outputs import prepare_out_dir
     prepare_out_dir(Path(out))          # refuse a bad --out before spending time simulating
     twin, result, summary = simulate(inputs, duration, progress)
+    summary.update(extra_summary or {})
     write_run(Path(out), result, summary, inputs.resolved, model=twin.model, rerun=rerun,
               recording_id=f"{inputs.scenario.name}-{inputs.sha256[:12]}")
     return summary

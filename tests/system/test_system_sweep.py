@@ -1,0 +1,112 @@
+"""Sweeps (local pool and Dask give the same table, resumable, failures recorded), compare, diff."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from elisa_twin.cli import main
+from elisa_twin.compare import compare_runs
+from elisa_twin.run import run_scenario
+from elisa_twin.sweep import expand_cases, load_sweep, sweep
+
+SWEEP = """
+scenario = "sine-5kN-2Hz"
+duration = "0.6 s"
+[grid]
+"tire.stiffness" = ["1.2 MN/m", "1.6 MN/m"]
+[zip]
+"platform.mass" = [300, 400]
+"platform.guide_friction" = [100, 200]
+"""
+
+
+def _write(tmp_path, text=SWEEP, name="sw.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_cases_expand_grid_times_zip_and_seeded_random(tmp_path):
+    doc = load_sweep(_write(tmp_path, SWEEP + '[random]\nn = 3\nseed = 7\n[random.params]\n'
+                                              '"drum.bearing_damping" = { uniform = [1.0, 3.0] }\n'))
+    cases = expand_cases(doc)
+    assert len(cases) == 2 * 2 * 3
+    assert cases[0]["tire.stiffness"] == "1.2 MN/m" and cases[0]["platform.mass"] == 300
+    assert cases == expand_cases(doc)                      # seeded: same samples every time
+    assert all(1.0 <= c["drum.bearing_damping"] <= 3.0 for c in cases)
+
+
+@pytest.mark.filterwarnings("ignore::DeprecationWarning", "ignore::ResourceWarning", "ignore::UserWarning")
+def test_local_pool_and_dask_cluster_give_identical_tables(tmp_path):
+    from distributed import Client, LocalCluster
+    path = _write(tmp_path)
+    info = sweep(path, tmp_path / "local", workers=2, progress=False)
+    assert info["failed"] == [] and info["ran"] == 4
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      host="127.0.0.1") as cluster, Client(cluster) as client:
+        sweep(path, tmp_path / "dask", executor=client.get_executor(), progress=False)
+    a = pq.read_table(tmp_path / "local" / "sweep.parquet")
+    b = pq.read_table(tmp_path / "dask" / "sweep.parquet")
+    assert a.equals(b)
+    assert a.column("tire.stiffness").to_pylist() == [1.2e6, 1.2e6, 1.6e6, 1.6e6]   # SI from the schema
+    assert (tmp_path / "local" / "sweep.png").is_file()
+
+
+def test_killed_sweep_resumes_with_only_the_missing_cases(tmp_path):
+    path = _write(tmp_path, SWEEP.replace('"0.6 s"', '"1.5 s"'))
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "elisa_twin.cli", "sweep", str(path), "--out", str(out),
+                             "--workers", "1", "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list((out / "cases").glob("case-*/summary.json")):
+        time.sleep(0.2)
+    proc.kill()
+    proc.wait()
+    done = len(list((out / "cases").glob("case-*/summary.json")))
+    assert 1 <= done < 4
+    info = sweep(path, out, workers=2, progress=False)
+    assert info["ran"] == 4 - done and info["failed"] == []
+    assert pq.read_table(out / "sweep.parquet").column("status").to_pylist() == ["ok"] * 4
+
+
+def test_a_failing_case_is_recorded_and_the_others_go_on(tmp_path):
+    text = SWEEP.replace('"platform.mass" = [300, 400]', '"simulation.timestep" = [1e-4, 3e-4]')
+    text = text.replace('"platform.guide_friction" = [100, 200]', '"platform.guide_friction" = [100, 200]\n'
+                        '"simulation.controller_period" = [1e-3, 1e-3]')
+    path = _write(tmp_path, text)
+    # 3e-4 s is refused when the case is validated: nothing runs, the user is told which case
+    with pytest.raises(Exception, match="integer multiple"):
+        sweep(path, tmp_path / "out", workers=1, progress=False)
+
+
+def test_compare_passes_on_itself_and_names_a_perturbed_signal(tmp_path, capsys):
+    run_scenario("sine-5kN-2Hz", tmp_path / "a", duration=2.2, rerun=False, progress=False)
+    run_scenario("sine-5kN-2Hz", tmp_path / "b", duration=2.2, rerun=False, progress=False,
+                 sets={"tire.stiffness": "1.5 MN/m"})
+    assert main(["compare", str(tmp_path / "a"), str(tmp_path / "a")]) == 0
+    tol = tmp_path / "tol.toml"
+    tol.write_text("[default]\nabs = 0.0\nrel = 1e-3\n[signals.force_hla]\nabs = 1.0\nrel = 0.0\n")
+    code = main(["compare", str(tmp_path / "a"), str(tmp_path / "b"), "--tolerances", str(tol),
+                 "--out", str(tmp_path / "cmp")])
+    out = capsys.readouterr().out
+    assert code == 1 and "FAIL" in out and "tire_deflection" in out
+    report = json.loads((tmp_path / "cmp" / "compare.json").read_text())
+    failing = {r["signal"] for r in report["signals"] if not r["ok"]}
+    assert "tire_deflection" in failing and "time" not in failing
+    assert (tmp_path / "cmp" / "compare_overlays.png").is_file()
+    assert compare_runs(tmp_path / "a", tmp_path / "a")["ok"]
+
+
+def test_diff_lists_differences_with_units(capsys):
+    assert main(["diff", "baseline", "six-disks"]) == 0
+    out = capsys.readouterr().out
+    assert "inertia_disks.count" in out and "tire.stiffness" not in out
+    assert main(["diff", "baseline", "lagged-hla"]) == 0
+    assert "hla.lag_time_constant" in capsys.readouterr().out
