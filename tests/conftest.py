@@ -19,3 +19,13 @@ def landing_run():
     inputs = resolve_inputs("landing-dry-55")
     twin, result, summary = simulate(inputs, progress=False)
     return twin, result, summary
+
+
+def pytest_addoption(parser):
+    parser.addoption("--update-golden", action="store_true", default=False,
+                     help="regenerate the golden runs in tests/golden (on purpose only)")
+
+
+@pytest.fixture
+def update_golden(request):
+    return request.config.getoption("--update-golden")

@@ -158,7 +158,9 @@ def _check_images(images, camera: str, image_format: str) -> dict[str, tuple[np.
             t, frames = value
         except (TypeError, ValueError):
             raise ValueError(f"images for camera {cam!r} must be a (times (K,), frames uint8 (K,H,W,3)) pair") from None
-        ns = _times_ns(t, what=f"image times of {cam!r}")
+        ns = _times_ns(t, what=f"image times of {cam!r}", allow_empty=True)
+        if ns.size == 0 and np.size(frames) == 0:
+            continue                                  # a camera with no frames is left out
         out[cam] = (ns, _check_frames(frames, ns.size, f"camera {cam!r}"))
     return out
 
