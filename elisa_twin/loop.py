@@ -156,6 +156,7 @@ class Twin:
         self.drive.period = rig.simulation.controller_period
         self.sequencer = Sequencer(scenario, self.drum_radius)
         self.sequencer.period = rig.simulation.controller_period
+        self.signal_units = {**SIGNALS, **self.hla.SIGNALS, **self.brake.SIGNALS}
 
     def _check_explicit_stability(self) -> None:
         """Forces computed in Python are explicit for MuJoCo: refuse steps that would make them unstable."""
@@ -169,23 +170,64 @@ class Twin:
             raise UserError(f"tire stiffness too high for dt = {dt:g} s on the {unsprung:g} kg unsprung mass",
                             key="tire.stiffness")
 
+    def loaded_positions(self, force: float) -> dict[str, float]:
+        """Joint positions of the static equilibrium with the HLA pushing `force` [N] on the loaded leg.
+
+        Every element carries what is above it: the cylinder its weight against the HLA reaction, the
+        rod-platform attachment F + m_rod g, the leg mount the strut load, the gas spring (friction
+        ignored) the strut load F + (m_rod + m_platform + m_leg) g, the tire that plus the unsprung weight.
+        """
+        rig, g = self.rig, self.rig.simulation.gravity
+        from .test_article.shock_absorber import stroke_at_static_load
+        strut = force + (rig.hla.rod_mass + rig.platform.mass + rig.leg.mass) * g
+        tire = strut + (rig.shock_absorber.axle_mass + rig.wheel.mass) * g
+        if tire <= 0:
+            raise UserError(f"{force:g} N does not load the leg (the tire would carry {tire:g} N)",
+                            key="scenario.initial.loaded_force")
+        s = stroke_at_static_load(self.sa, max(strut, 0.0))
+        delta = tire / rig.tire.stiffness
+        q_leg = (strut - rig.leg.mass * g) / rig.leg.mount_stiffness
+        q_pl = -(delta + s + q_leg)
+        q_rod = q_pl - (force + rig.hla.rod_mass * g) / rig.hla.rod_attachment_stiffness
+        q_cyl = (force - rig.hla.cylinder_mass * g) / rig.hla.cylinder_attachment_stiffness
+        return {"platform_slide": q_pl, "leg_mount": q_leg, "shock_stroke": s, "rod_slide": q_rod,
+                "cylinder_mount": q_cyl}
+
     # ------------------------------------------------------------------------------------------
     def run(self, duration: float | None = None, progress: bool = True) -> RunResult:
         sc = self.scenario
         duration = sc.duration if duration is None else duration
         m, d, a = self.model, self.data, self.adapter
         dt, n_ctrl, n_rec, n_pose = self.dt, self.n_ctrl, self.n_rec, self.n_pose
-        a.set_initial_state(d, gap=sc.initial.gap, drum_speed=sc.initial.drum_tip_speed / self.drum_radius,
-                            gear_ratio=self.rig.inertia_disks.gear_ratio)
-        self.hla.reset()
+        drum_speed = sc.initial.drum_tip_speed / self.drum_radius
+        if sc.initial.loaded_force is None:
+            a.set_initial_state(d, gap=sc.initial.gap, drum_speed=drum_speed, gear_ratio=self.rig.inertia_disks.gear_ratio)
+            hold = -self.moving_weight
+        else:
+            hold = sc.initial.loaded_force
+            a.set_state(d, self.loaded_positions(hold), drum_speed=drum_speed, gear_ratio=self.rig.inertia_disks.gear_ratio)
+        meas = Measurements()
+        out = P.new_output()
+        rig_p = np.zeros(P.N_RIG)
+        rig_p[P.R_DRUM_RADIUS] = self.drum_radius
+        rig_p[P.R_ATTACH_K] = self.rig.hla.rod_attachment_stiffness
+        rig_p[P.R_ATTACH_C] = self.rig.hla.rod_attachment_damping
+        P.plant_step(d.qpos, d.qvel, d.ctrl, a.qpos_adr, a.dof_adr, a.ctrl_adr, m.tendon_damping, m.wrap_prm,
+                     a.tire_slip_tendon, a.tire_slip_wrap, rig_p, self.sa_p, self.tire_p, 0.0, 0.0, out)
+        meas.hla_stroke = out[P.O_HLA_STROKE]
+        meas.platform_z = out[P.O_PLATFORM_Z]
+        self.hla.reset(meas, hold)
         self.brake.reset()
         self.drive.reset()
         self.sequencer.reset()
-        meas = Measurements()
 
         n_steps = int(round(duration / dt))
         n_rows = n_steps // n_rec + 1
-        rows = np.zeros((n_rows, len(SIGNALS)))
+        units = self.signal_units
+        rows = np.zeros((n_rows, len(units)))
+        c_hla = len(SIGNALS)
+        c_brake = c_hla + len(self.hla.SIGNALS)
+        n_hla, n_brake = len(self.hla.SIGNALS), len(self.brake.SIGNALS)
         n_pose_rows = n_steps // n_pose + 1
         body_ids = np.array([a.body_ids[b] for b in MOVING_BODIES if b in a.body_ids], dtype=np.int64)
         pose_names = [b for b in MOVING_BODIES if b in a.body_ids]
@@ -199,14 +241,9 @@ class Twin:
         slip_tendon, slip_wrap = a.tire_slip_tendon, a.tire_slip_wrap
         i_hla, i_brake, i_motor = int(cadr[P.A_HLA]), int(cadr[P.A_BRAKE]), int(cadr[P.A_MOTOR])
         sa_p, tire_p = self.sa_p, self.tire_p
-        rig_p = np.zeros(P.N_RIG)
-        rig_p[P.R_DRUM_RADIUS] = self.drum_radius
-        rig_p[P.R_ATTACH_K] = self.rig.hla.rod_attachment_stiffness
-        rig_p[P.R_ATTACH_C] = self.rig.hla.rod_attachment_damping
         joint_qadr = np.append(qadr, a.flywheel_qpos if a.flywheel_qpos >= 0 else -1)
         has_fly = a.flywheel_qpos >= 0
         c_joint = _COL["q_cylinder_mount"]
-        out = P.new_output()
         hla, brake, drive, seq = self.hla, self.brake, self.drive, self.sequencer
         cmd = seq.out
         motor_torque = 0.0
@@ -220,12 +257,13 @@ class Twin:
             mujoco.mj_step1(m, d)
             P.plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, slip_tendon, slip_wrap,
                          rig_p, sa_p, tire_p, x_rw, x_rw_dot, out)
-            meas.wheel_speed = out[P.O_WHEEL_SPEED]     # read by the brake every base step
+            meas.wheel_speed = out[P.O_WHEEL_SPEED]     # read by the actuators every base step
+            meas.hla_stroke = out[P.O_HLA_STROKE]
+            meas.hla_stroke_rate = out[P.O_HLA_STROKE_RATE]
+            meas.load_cell_force = out[P.O_LOAD_CELL]
             if k % n_ctrl == 0:                          # the rest is sampled by the RT computer
                 meas.t = t
                 meas.force_hla = hla.force
-                meas.hla_stroke = out[P.O_HLA_STROKE]
-                meas.hla_stroke_rate = out[P.O_HLA_STROKE_RATE]
                 meas.platform_z = out[P.O_PLATFORM_Z]
                 meas.platform_v = out[P.O_PLATFORM_V]
                 meas.tire_force = out[P.O_FN]
@@ -275,6 +313,10 @@ class Twin:
                 r[30] = out[P.O_LOAD_CELL]
                 r[c_joint:c_joint + 7] = qpos[qadr]
                 r[c_joint + 7] = qpos[joint_qadr[7]] if has_fly else 0.0
+                if n_hla:
+                    r[c_hla:c_brake] = hla.signal_values()
+                if n_brake:
+                    r[c_brake:c_brake + n_brake] = brake.signal_values()
                 row += 1
                 if k % n_pose == 0:
                     pose_t[prow] = t
@@ -289,11 +331,11 @@ class Twin:
         wall = time.perf_counter() - wall0
         bar.close()
         if not np.all(np.isfinite(rows[:row])):
-            bad = [n for n, i in _COL.items() if not np.all(np.isfinite(rows[:row, i]))]
+            bad = [n for i, n in enumerate(units) if not np.all(np.isfinite(rows[:row, i]))]
             raise UserError(f"the simulation diverged (non-finite {', '.join(bad)}); try a smaller timestep",
                             key="simulation.timestep")
-        signals = {name: rows[:row, i].copy() for name, i in _COL.items()}
+        signals = {name: rows[:row, i].copy() for i, name in enumerate(units)}
         poses = {name: (pos[:prow, j].copy(), quat[:prow, j].copy()) for j, name in enumerate(pose_names)}
-        return RunResult(signals=signals, units=dict(SIGNALS), pose_times=pose_t[:prow].copy(), poses=poses,
+        return RunResult(signals=signals, units=dict(units), pose_times=pose_t[:prow].copy(), poses=poses,
                          events=dict(seq.events), sim_time=float(signals["time"][-1]), wall_time=wall,
                          steps=min(k, n_steps) + 1)

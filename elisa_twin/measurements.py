@@ -16,6 +16,7 @@ class Measurements:
     force_hla: float = 0.0        # N, load cell (positive pushes the platform down)
     hla_stroke: float = 0.0       # m, LVDT (rod extension from mid-stroke)
     hla_stroke_rate: float = 0.0  # m/s
+    load_cell_force: float = 0.0  # N, force in the rod-platform attachment (> 0 pushes the platform down)
     platform_z: float = 0.0       # m, platform position from the reference pose
     platform_v: float = 0.0       # m/s
     tire_force: float = 0.0       # N, tire normal force

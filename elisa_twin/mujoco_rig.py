@@ -271,16 +271,17 @@ class RigAdapter:
         """Mass the HLA carries when the wheel is off the drum: rod, platform, leg, axle, wheel [kg]."""
         return float(sum(self.model.body_mass[self.body_ids[n]] for n in ("hla_rod", "platform", "leg", "axle", "wheel")))
 
-    def set_initial_state(self, data: mujoco.MjData, *, gap: float, drum_speed: float, gear_ratio: float,
-                          stroke: float = 0.0, leg_mount: float = 0.0) -> None:
-        """Platform and rod lifted by `gap` (m), drum (and geared disks) spinning at `drum_speed` (rad/s)."""
+    def set_state(self, data: mujoco.MjData, positions: dict[str, float], *, drum_speed: float,
+                  gear_ratio: float) -> None:
+        """Joint positions by name (reference-pose coordinates), drum and geared disks at `drum_speed`."""
         mujoco.mj_resetData(self.model, data)
-        q, v = data.qpos, data.qvel
-        q[self.qpos_adr[self.joint("platform_slide")]] = gap
-        q[self.qpos_adr[self.joint("rod_slide")]] = gap
-        q[self.qpos_adr[self.joint("shock_stroke")]] = stroke
-        q[self.qpos_adr[self.joint("leg_mount")]] = leg_mount
-        v[self.dof_adr[self.joint("drum_spin")]] = drum_speed
+        for name, value in positions.items():
+            data.qpos[self.qpos_adr[self.joint(name)]] = value
+        data.qvel[self.dof_adr[self.joint("drum_spin")]] = drum_speed
         if self.flywheel_dof >= 0:
-            v[self.flywheel_dof] = gear_ratio * drum_speed
+            data.qvel[self.flywheel_dof] = gear_ratio * drum_speed
         mujoco.mj_forward(self.model, data)
+
+    def set_initial_state(self, data: mujoco.MjData, *, gap: float, drum_speed: float, gear_ratio: float) -> None:
+        """Platform and rod lifted by `gap` (m), drum (and geared disks) spinning at `drum_speed` (rad/s)."""
+        self.set_state(data, {"platform_slide": gap, "rod_slide": gap}, drum_speed=drum_speed, gear_ratio=gear_ratio)

@@ -45,9 +45,7 @@ class Platform(Model):
 
 
 class Hla(Model):
-    model: Literal["ideal"]
-    max_force: Q("N", gt=0)                         # |force| limit of the ideal source
-    lag_time_constant: Q("s", ge=0)                 # optional first-order lag, 0 = none
+    model: Literal["electrohydraulic", "ideal"]     # the EHSA of eq. 5-6, or the ideal force source
     cylinder_mass: Q("kg", gt=0)
     rod_mass: Q("kg", gt=0)
     stroke: Q("m", gt=0)
@@ -55,14 +53,117 @@ class Hla(Model):
     cylinder_attachment_damping: Q("N*s/m", ge=0)
     rod_attachment_stiffness: Q("N/m", gt=0)
     rod_attachment_damping: Q("N*s/m", ge=0)
-    bore_diameter: Q("m", gt=0)                     # geometry of the visual cylinder
+    bore_diameter: Q("m", gt=0)
     cylinder_length: Q("m", gt=0)
+    # ideal force source (characterization option): force = bounded command, optional lag
+    ideal_max_force: Q("N", gt=0)
+    ideal_lag_time_constant: Q("s", ge=0)
+    ideal_position_stiffness: Q("N/m", gt=0)        # its modulating bound: a PD law in force units
+    ideal_position_damping: Q("N*s/m", ge=0)
+
+
+class Fluid(Model):
+    density_ref: Q("kg/m^3", gt=0)
+    temperature_density_ref: Q("K", gt=0)
+    thermal_expansion: Q("1/K", ge=0)
+    bulk_modulus_ref: Q("Pa", gt=0)
+    temperature_bulk_ref: Q("K", gt=0)
+    bulk_modulus_temp_coeff: Q("1/K", ge=0)
+    bulk_modulus_pressure_gain: Q("", ge=0)
+    temperature_visc_1: Q("K", gt=0)
+    viscosity_1: Q("m^2/s", gt=0)
+    temperature_visc_2: Q("K", gt=0)
+    viscosity_2: Q("m^2/s", gt=0)
+    air_fraction: Q("", ge=0, lt=1)
+    polytropic_index: Q("", ge=1.0, le=1.4)
+    atmospheric_pressure: Q("Pa", gt=0)
+    cavitation_pressure: Q("Pa", gt=0)
+
+
+class Servovalve(Model):
+    rated_flow: Q("m^3/s", gt=0)
+    rated_pressure_drop: Q("Pa", gt=0)
+    spool_stroke: Q("m", gt=0)
+    max_spool_velocity: Q("m/s", gt=0)
+    position_loop_gain: Q("", gt=0)
+    pilot_frequency: Q("rad/s", gt=0)
+    pilot_damping: Q("", gt=0)
+    land_leakage: Q("m^3/(s*Pa)", ge=0)
+    critical_flow_number: Q("", gt=0)
+
+
+class HydraulicCylinder(Model):
+    rod_diameter: Q("m", gt=0)                      # bore and stroke are hla.bore_diameter, hla.stroke
+    dead_volume_1: Q("m^3", gt=0)
+    dead_volume_2: Q("m^3", gt=0)
+    leakage_coefficient: Q("m^3/(s*Pa)", ge=0)
+
+
+class Bypass(Model):
+    diameter: Q("m", ge=0)                          # 0 closes the by-pass
+    discharge_coefficient: Q("", gt=0, le=1)
+    critical_flow_number: Q("", gt=0)
+
+
+class SealFriction(Model):
+    coulomb_force: Q("N", ge=0)
+    static_force: Q("N", ge=0)
+    stribeck_velocity: Q("m/s", gt=0)
+    bristle_stiffness: Q("N/m", gt=0)
+    bristle_damping: Q("N*s/m", ge=0)
+    viscous_coefficient: Q("N*s/m", ge=0)
+
+
+class Hydraulics(Model):
+    supply_pressure: Q("Pa", gt=0)                  # gauge
+    return_pressure: Q("Pa", ge=0)                  # gauge
+    oil_temperature: Q("K", gt=0)
+    substeps: int                                   # stiff-state substeps per base step
+    fluid: Fluid
+    servovalve: Servovalve
+    cylinder: HydraulicCylinder
+    bypass: Bypass
+    seal_friction: SealFriction
+
+    @model_validator(mode="after")
+    def _substeps(self):
+        if not 1 <= self.substeps <= 64:
+            raise ValueError("substeps must be between 1 and 64")
+        return self
+
+
+class ForceLoop(Model):
+    """Gains of eq. (1); the output is the servovalve command as a fraction of rated current."""
+    k_i: Q("1/(N*s)", ge=0)
+    k_p: Q("1/N", ge=0)
+    k_d: Q("s/N", ge=0)
+    k_f: Q("1/N", ge=0)
+    k_x: Q("s/N", ge=0)
+    k_0: Q("", gt=0)
+    rate_ff_max: Q("", ge=0)
+    derivative_filter: Q("s", ge=0)
 
 
 class PositionLoop(Model):
-    """Ideal modulating loop: a PD law in force units that bounds the ideal source (DESIGN §1)."""
-    stiffness: Q("N/m", gt=0)
-    damping: Q("N*s/m", ge=0)
+    """Modulating loop of Fig. 4: first order with saturation, on the LVDT extension."""
+    gain: Q("1/m", gt=0)
+    time_constant: Q("s", ge=0)
+
+
+class Sensor(Model):
+    bandwidth: Q("Hz", gt=0)
+    damping: Q("", gt=0)
+    full_scale: float
+    bits: int
+
+
+class Sensors(Model):
+    load_cell: Sensor                               # full_scale in N
+    lvdt: Sensor                                    # full_scale in m
+
+
+class RtComputer(Model):
+    transport_delay: Q("s", ge=0)                   # computation delay, a whole number of controller periods
 
 
 class Leg(Model):
@@ -163,7 +264,11 @@ class Rig(Model):
     simulation: Simulation
     platform: Platform
     hla: Hla
+    hydraulics: Hydraulics
+    force_loop: ForceLoop
     position_loop: PositionLoop
+    sensors: Sensors
+    rt_computer: RtComputer
     leg: Leg
     shock_absorber: ShockAbsorber
     wheel: Wheel
@@ -180,6 +285,11 @@ class Rig(Model):
         ratio = self.simulation.controller_period / self.simulation.timestep
         if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
             raise ValueError("simulation.controller_period must be an integer multiple of simulation.timestep")
+        delay = self.rt_computer.transport_delay / self.simulation.controller_period
+        if abs(delay - round(delay)) > 1e-9 * max(delay, 1.0):
+            raise ValueError("rt_computer.transport_delay must be a whole number of controller periods")
+        if self.hydraulics.cylinder.rod_diameter >= self.hla.bore_diameter:
+            raise ValueError("hydraulics.cylinder.rod_diameter must be smaller than hla.bore_diameter")
         return self
 
     @property

@@ -49,8 +49,10 @@ Term = Annotated[Union[Constant, Ramp, Sine], Field(discriminator="kind")]
 
 
 class Initial(Model):
-    gap: Q("m", gt=0)                         # wheel above the drum at the start
+    gap: Q("m", gt=0)                         # wheel above the drum at the start (and after the ascent)
     drum_tip_speed: Q("m/s", ge=0) = 0.0      # pre-spun drum ("artificially accelerated", §3.2)
+    loaded_force: Q("N") | None = None        # start loaded at this HLA force, in static equilibrium
+                                              # (characterization runs: the procedure starts at `loading`)
 
 
 class SpinUp(Model):
@@ -113,6 +115,8 @@ class Scenario(Model):
             raise ValueError("brake_command given but no [braking] section")
         if self.ascent is not None and self.ascent.start_at is None and self.braking is None:
             raise ValueError("ascent.start_at is needed when the scenario does not brake to standstill")
+        if self.initial.loaded_force is not None and self.spin_up is not None:
+            raise ValueError("a scenario that starts loaded (initial.loaded_force) cannot have [spin_up]")
         if self.descent.release_depth <= 0:
             raise ValueError("descent.release_depth must be positive")
         return self

@@ -58,6 +58,10 @@ class Sequencer:
         self.out.phase = SPIN_UP if self.sc.spin_up is not None else DESCENT
         if self.out.phase == DESCENT:
             self.events["descent"] = 0.0
+        if self.sc.initial.loaded_force is not None:      # starts on the drum, loaded, position set released
+            self.out.phase = LOADING
+            self.events.update(descent=0.0, touchdown=0.0, loaded=0.0)
+            self.out.z_ref = -self.sc.descent.release_depth
 
     # ------------------------------------------------------------------------------------------
     def _enter(self, phase: int, t: float, event: str | None = None) -> None:

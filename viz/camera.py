@@ -129,8 +129,9 @@ def select_gl_backend(candidates: tuple[str, ...] = ("egl", "osmesa")) -> str:
 class CameraFrames:
     """RGB frames of one MuJoCo camera, rendered off-screen.
 
-    ``render(data)`` -> uint8 (height, width, 3) for the state in ``data`` (call after ``mj_forward`` or
-    ``mj_step1``: it uses the kinematics already in ``data``). ``capture(t, data)`` renders and keeps the frame;
+    ``render(data)`` -> uint8 (height, width, 3) for the state in ``data``. It uses the kinematics already in
+    ``data`` (after ``mj_kinematics``, ``mj_forward`` or ``mj_step1``) and updates the camera and light poses
+    itself (``mj_camlight``). ``capture(t, data)`` renders and keeps the frame;
     ``images()`` returns ``(times (K,), frames (K,H,W,3))`` for :func:`viz.write_recording` ``images=``.
     The model's ``<visual><global offwidth/offheight>`` must be at least ``width``/``height``.
     """
@@ -149,6 +150,7 @@ class CameraFrames:
     def render(self, data: mujoco.MjData) -> np.ndarray:
         if self._renderer is None:
             raise RuntimeError("CameraFrames is closed")
+        mujoco.mj_camlight(self.model, data)        # camera/light poses from the kinematics (mj_kinematics is enough)
         self._renderer.update_scene(data, camera=self.camera)
         return np.array(self._renderer.render(), dtype=np.uint8, copy=True)
 

@@ -19,12 +19,16 @@ import numpy as np
 __all__ = ["force_arrow", "site_positions", "body_points"]
 
 
-def force_arrow(points, force, direction, metres_per_newton: float) -> tuple[np.ndarray, np.ndarray]:
-    """One arrow per instant: origin ``points[i]``, vector ``force[i] * metres_per_newton * unit(direction)``.
+def force_arrow(points, force, direction, metres_per_newton: float, *, anchor: str = "tail",
+                offset=(0.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+    """One arrow per instant: vector ``force[i] * metres_per_newton * unit(direction)`` at ``points[i]``.
 
     points: (M,3) world positions [m]; force: (M,) signed force [N] (a negative force flips the arrow);
     direction: (3,) or (M,3), normalised here (must be non-zero); metres_per_newton: drawing scale [m/N].
-    Returns ``(origins (M,3), vectors (M,3))`` as float64 copies.
+    anchor: ``"tail"`` (default: the arrow starts at the point) or ``"tip"`` (it ends there, "pushing" on it).
+    offset: (3,) metres added to every origin, e.g. to draw an arrow beside the part it acts on rather than
+        inside it (the rig's forces act on its centre line, hidden in the rod and the strut).
+    Returns ``(origins (M,3), vectors (M,3))`` as float64 arrays.
     """
     p = np.array(points, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] != 3:
@@ -42,8 +46,17 @@ def force_arrow(points, force, direction, metres_per_newton: float) -> tuple[np.
     scale = float(metres_per_newton)
     if not np.isfinite(scale):
         raise ValueError(f"metres_per_newton must be finite, got {metres_per_newton!r}")
+    if anchor not in ("tail", "tip"):
+        raise ValueError(f"anchor must be 'tail' or 'tip', got {anchor!r}")
+    off = np.asarray(offset, dtype=np.float64)
+    if off.shape != (3,) or not np.all(np.isfinite(off)):
+        raise ValueError(f"offset must be 3 finite numbers, got {offset!r}")
     unit = d / norm
-    return p, (f * scale)[:, None] * np.broadcast_to(unit, (m, 3))
+    vectors = (f * scale)[:, None] * np.broadcast_to(unit, (m, 3))
+    origins = p + off
+    if anchor == "tip":
+        origins = origins - vectors
+    return origins, vectors
 
 
 def body_points(pos, quat, local) -> np.ndarray:

@@ -188,7 +188,7 @@ def arrow_color(name: str, index: int = 0) -> tuple[int, int, int]:
     return ARROW_COLORS.get(name, _ARROW_FALLBACK[index % len(_ARROW_FALLBACK)])
 
 
-def log_arrow_style(rec: rr.RecordingStream, name: str, index: int = 0, radius: float = 0.025) -> None:
+def log_arrow_style(rec: rr.RecordingStream, name: str, index: int = 0, radius: float = 0.04) -> None:
     rec.log(arrow_entity(name),
             rr.Arrows3D.from_fields(colors=[arrow_color(name, index)], radii=[radius], labels=[name],
                                     show_labels=True),
@@ -209,14 +209,16 @@ def _td(ns: np.ndarray) -> np.ndarray:
     return ns.astype("timedelta64[ns]")
 
 
-def send_signals(rec, ns: np.ndarray, sigs: Mapping[str, np.ndarray], groups, chunk: int) -> None:
+def send_signals(rec, ns: np.ndarray, sigs: Mapping[str, np.ndarray], groups, chunk: int,
+                 paths: Mapping[str, str] | None = None) -> None:
+    """``paths``: optional name -> entity path cache (else computed from ``groups``)."""
     td = _td(ns)
+    ents = {name: (paths[name] if paths and name in paths else signal_entity(name, groups)) for name in sigs}
     for s in range(0, ns.size, chunk):
         e = min(s + chunk, ns.size)
         tc = rr.TimeColumn(TIMELINE, duration=td[s:e])
         for name, v in sigs.items():
-            rec.send_columns(signal_entity(name, groups), indexes=[tc],
-                             columns=rr.Scalars.columns(scalars=v[s:e]), strict=True)
+            rec.send_columns(ents[name], indexes=[tc], columns=rr.Scalars.columns(scalars=v[s:e]), strict=True)
 
 
 def send_poses(rec, ns: np.ndarray, poses: Mapping[str, tuple[np.ndarray, np.ndarray]], chunk: int) -> None:
@@ -294,7 +296,7 @@ def write_recording(
     camera: str = "side",
     image_format: str = "jpeg",
     jpeg_quality: int = 85,
-    arrow_radius: float = 0.025,
+    arrow_radius: float = 0.04,
 ) -> None:
     """Write rig geometry, body poses, force arrows, camera frames and signals of one run to ``path``.
 

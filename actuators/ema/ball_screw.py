@@ -85,7 +85,7 @@ class BallScrewParams:
             eta_s=0.90,        # ground ball screw, forward efficiency 0.85-0.95 (catalogues)
             c_vr=1.0e-5,       # grease/ball recirculation drag on the screw [N m s/rad]
             c_vx=50.0,         # ram wiper seal, 1 N at 20 mm/s
-            omega_s=5.0 / 6.0,  # = the gearbox's 5 rad/s at the motor through tau = 6 (same ram speed)
+            omega_s=10.0 / 6.0,  # = the gearbox's 10 rad/s at the motor through tau = 6 (same ram speed)
         )
 
     def as_array(self) -> np.ndarray:

@@ -61,7 +61,7 @@ __all__ = [
     "MOT_L_LEAK", "MOT_I_M", "MOT_C_VISC", "MOT_K_M", "MOT_C_M", "MOT_C_TH", "MOT_R_TH", "MOT_T_AMB",
     "MOT_N_PARAMS", "BldcMotorParams", "resistance", "effective_inductance", "torque_constant",
     "flux_linkage", "back_emf", "park", "inv_park", "electromagnetic_torque", "current_derivatives",
-    "winding_temperature_rate", "rotor_acceleration", "inductance_matrix",
+    "winding_temperature_rate", "rotor_acceleration", "inductance_matrix", "electrical_derivatives",
 ]
 
 MOT_POLE_PAIRS = 0
@@ -121,7 +121,7 @@ class BldcMotorParams:
         """0.4 kW-class frameless PMSM for a 270 V DC brake EMA (values are class estimates)."""
         return cls(
             pole_pairs=4.0,        # 8-pole frameless servo motor, usual for 0.2-0.5 kW at <= 10 krpm
-            lambda_m=0.035,        # K_t = 1.5*4*0.035 = 0.21 N m/A; phase back-EMF 0.14 V s/rad -> ~920 rad/s (8.8 krpm) at V_dc/2 = 135 V
+            lambda_m=0.035,        # K_t = 1.5*4*0.035 = 0.21 N m/A; phase back-EMF 0.14 V s/rad -> no-load ~960 rad/s (9.2 krpm) at V_dc/2 = 135 V
             r_20=1.8,              # phase (star) resistance of a 270 V, 0.4 kW winding; 1.5*R*(3 A)^2 = 26 W copper loss at 10 kN
             t_ref=293.15,          # 20 degC, temperature at which r_20 is specified (datasheet convention)
             alpha_cu=0.00393,      # copper temperature coefficient of resistance [1/K] (IEC 60028)
@@ -262,6 +262,30 @@ def current_derivatives(v_a, v_b, v_c, i_a, i_b, i_c, theta_el, omega_el, t_w, p
     out[1] = (u_b - v_n) * inv_l
     out[2] = (u_c - v_n) * inv_l
     return v_n
+
+
+@njit(cache=True)
+def electrical_derivatives(v_a, v_b, v_c, i_a, i_b, i_c, theta_el, omega_el, t_w, p, out):
+    """current_derivatives, electromagnetic_torque and winding_temperature_rate in one pass
+    (the phase sines computed once): di_abc/dt into out[0:3]; returns (T_em [N m], dT_w/dt [K/s])."""
+    s0 = math.sin(theta_el)
+    s1 = math.sin(theta_el - _TWO_PI_3)
+    s2 = math.sin(theta_el + _TWO_PI_3)
+    r = resistance(t_w, p)
+    lam = p[MOT_LAMBDA_M]
+    k = -lam * omega_el
+    u_a = v_a - r * i_a - k * s0
+    u_b = v_b - r * i_b - k * s1
+    u_c = v_c - r * i_c - k * s2
+    v_n = (u_a + u_b + u_c) / 3.0
+    inv_l = 1.0 / effective_inductance(p)
+    out[0] = (u_a - v_n) * inv_l
+    out[1] = (u_b - v_n) * inv_l
+    out[2] = (u_c - v_n) * inv_l
+    t_em = -p[MOT_POLE_PAIRS] * lam * (s0 * i_a + s1 * i_b + s2 * i_c)
+    p_cu = r * (i_a * i_a + i_b * i_b + i_c * i_c)
+    dtw = (p_cu - (t_w - p[MOT_T_AMB]) / p[MOT_R_TH]) / p[MOT_C_TH]
+    return t_em, dtw
 
 
 @njit(cache=True)

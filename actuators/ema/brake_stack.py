@@ -162,7 +162,7 @@ class BrakeStackParams:
             c_stop=5000.0,     # well damped stop
             f_eb=0.35,         # sliding friction, steel/sintered or carbon-carbon 0.25-0.45 (brake class)
             f_eb_star=0.40,    # adhering (static) friction, ~15 % above sliding
-            r_eff=0.10,        # mean friction radius of a 19.5x6.75-8 class wheel brake (disk OD ~0.26 m)
+            r_eff=0.10,        # mean friction radius, disks ~0.25 m OD / 0.15 m ID, a 6 t-class main-wheel brake
             n_faces=4.0,       # 2 rotors -> 4 friction faces; full clamp 40 kN: 0.35*40e3*0.1*4 = 5.6 kN m
             omega_stick=0.05,  # "stopped" below 0.05 rad/s (12 mm/s at the 0.25 m tire radius)
         )

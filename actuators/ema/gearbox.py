@@ -82,7 +82,7 @@ class GearboxParams:
             eta_gb=0.95,       # single planetary stage with bearings (97-98 % mesh)
             c_v=1.0e-5,        # grease churning on the input: 9 mN m at 900 rad/s
             t_drag=5.0e-3,     # no-load running torque of a small greased stage + seal [N m]
-            omega_s=5.0,       # regularised sign: friction fully on above ~1 rpm at the motor
+            omega_s=10.0,      # regularised sign: friction fully on above ~2 rpm at the motor (1 mm/s at the ram)
         )
 
     def as_array(self) -> np.ndarray:

@@ -49,7 +49,7 @@ States: q_p [-], q_p' [1/s], x_s [m].
 The dynamics parameters are a class estimate, not a datasheet fit (physics-notes §5.1 [R]). Valves
 of the 150-250 L/min three-stage class with LVDT feedback reach -90 deg at 50-100 Hz at +-10 %
 signal, and go 0-100 % in 5-15 ms. The baseline gives f_90 = 78 Hz and a 0-100 % step to 90 % in
-about 9 ms.
+about 9.3 ms (99 % in 12 ms).
 """
 
 from __future__ import annotations
@@ -129,8 +129,8 @@ def baseline() -> Servovalve:
         rated_flow=160.0 * LPM,          # paper §2.1: 160 L/min
         rated_pressure_drop=70.0 * BAR,  # Moog rule: rated at 70 bar total = 35 bar per land
         spool_stroke=1.0e-3,             # [est] +-1 mm main spool; only sets the land flow numbers
-        max_spool_velocity=0.2,          # [est] full stroke in 5 ms at saturated pilot flow
-        position_loop_gain=1.5,          # [est] K = 1.5 * 200 1/s = 300 1/s -> f_90 = 78 Hz
+        max_spool_velocity=0.12,         # [est] full stroke in 8.3 ms at saturated pilot flow -> 0-100 % t90 9.3 ms
+        position_loop_gain=2.5,          # [est] K = 2.5 * 120 1/s = 300 1/s -> f_90 = 78 Hz; linear below 40 % error
         pilot_frequency=2.0 * math.pi * 180.0,  # [est] two-stage pilot class, f_90 150-250 Hz [R]
         pilot_damping=0.7,               # TB103 2nd-order fits, zeta 0.5-0.8 [R]
         land_leakage=3.0 * LPM / (204.0 * BAR),  # [est] 3 L/min main-stage null leakage at 204 bar

@@ -21,6 +21,11 @@ class IdealBrake:
         self.p = brake
         self.reset()
 
+    SIGNALS: dict[str, str] = {}
+
+    def signal_values(self) -> tuple:
+        return ()
+
     def reset(self) -> None:
         self.cmd = 0.0
         self.torque = 0.0

@@ -21,28 +21,35 @@ from __future__ import annotations
 
 import math
 
-from ..params import Hla, PositionLoop
+from ..params import Hla
 
 
 class IdealHla:
-    def __init__(self, hla: Hla, loop: PositionLoop, moving_weight: float):
-        self.p = hla
-        self.k = loop.stiffness
-        self.c = loop.damping
+    def __init__(self, hla: Hla, moving_weight: float):
+        self.max_force = hla.ideal_max_force
+        self.tau = hla.ideal_lag_time_constant
+        self.k = hla.ideal_position_stiffness
+        self.c = hla.ideal_position_damping
         self.weight = moving_weight
         self.reset()
 
-    def reset(self) -> None:
-        self.force = -self.weight          # hovering at the set
-        self.target = -self.weight
+    SIGNALS: dict[str, str] = {}
+
+    def signal_values(self) -> tuple:
+        return ()
+
+    def reset(self, meas=None, hold_force: float | None = None) -> None:
+        f = -self.weight if hold_force is None else hold_force     # hovering at the set, or loaded
+        self.force = f
+        self.target = f
         self._decay = None
 
     def control(self, t: float, force_cmd: float, z_ref: float, z_ref_rate: float, meas) -> None:
         f_pos = -self.weight + self.k * (meas.platform_z - z_ref) + self.c * (meas.platform_v - z_ref_rate)
-        self.target = max(-self.p.max_force, min(self.p.max_force, min(force_cmd, f_pos)))
+        self.target = max(-self.max_force, min(self.max_force, min(force_cmd, f_pos)))
 
     def step(self, dt: float, meas) -> float:
-        tau = self.p.lag_time_constant
+        tau = self.tau
         if tau <= 0:
             self.force = self.target
         else:

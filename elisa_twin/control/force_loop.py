@@ -57,6 +57,12 @@ class ForceLoop:
         self.u = 0.0
         self.gain = self.g.k_0
 
+    def start_at(self, u: float, f_cmd: float, f_meas: float) -> None:
+        """Bumpless start: the integrator set so that the output is `u` with the set and feedback steady."""
+        self.reset(f_meas=f_meas, f_cmd=f_cmd)
+        self.integral = u / self.g.k_0 - self.g.k_f * f_cmd + self.g.k_p * f_meas
+        self.u = u
+
     def step(self, f_cmd: float, f_meas: float, u_lo: float, u_hi: float) -> float:
         g, T, a = self.g, self.period, self._alpha
         self._d_meas += a * ((f_meas - self._f_prev) / T - self._d_meas)

@@ -1,0 +1,229 @@
+"""E-brake: four EMAs in parallel on one disk stack (the test article's brake, paper Fig. 9).
+
+Paper: De Martin, Jacazio, Sorli, Aerospace 2022, 9, 114, §2.5 and eq. 11-14: "four
+electro-mechanical actuators (EMAs) controlled in force and acting in parallel on a disk brake".
+
+    each EMA i = 1..4: eq. 11-13 and its controls (ema.py), pad force F_i on the disks
+    disks:  m_eb dv_eb/dt = F_n - F_ret(x_eb, v_eb),   F_n = F_1 + F_2 + F_3 + F_4   (brake_stack.py)
+    torque: T_brk = brake_stack.brake_torque(F_n, omega_wheel, T_other, p_stack)      (eq. 14)
+
+The four EMAs and the disks are integrated together (one RK4 over all continuous states per
+substep), so the stiff pad contacts (k_pad on the 4 kg disks, ~2 kHz) are resolved inside the
+base step; every EMA runs its own controllers on the shared substep clock.
+
+Kernel:
+    brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, out)
+        ema_states (4, EMA_N_STATE) float64, updated in place (ema.EMA_S_* columns)
+        stack_state (2,) float64 [x_eb m, v_eb m/s], updated in place (BRK_S_*)
+        force_cmd (4,) per-EMA force commands [N] (held over the step)
+        p_ema (4, EMA_N_PARAMS) rows of EmaParams.as_array(); p_stack BrakeStackParams.as_array()
+        dt base step [s] (e.g. 1e-4), n_sub substeps (e.g. 10, rates checked by EBrake.check_rates)
+        out (BRK_N_OUT,): clamp force at the end of the step and its step mean [N], x_eb, v_eb,
+            per-EMA pad force [N], true i_q [A], motor speed [rad/s], measured force [N]
+
+What the caller provides each base step: the four force commands (e.g. clamp_for_torque(T)/4 from
+the brake/anti-skid command), dt and n_sub; then it calls brake_torque (or brake_torque_hold) with
+the returned clamp force, the wheel speed and the wheel's other torques, and applies the torque
+to the wheel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from numba import njit
+
+from . import brake_stack as st
+from .ema import (EMA_N_CONT, EMA_N_OUT, EMA_S_TICK, EMA_O_FORCE, EMA_O_IQ, EMA_O_SPEED,
+                  EMA_O_F_MEAS, MODE_FORCE, EmaParams,
+                  _ema_controls, _ema_outputs, _ema_rhs, check_rates, ema_initial_state)
+from ._validation import check_type
+
+__all__ = [
+    "N_EMA", "BRK_S_X_EB", "BRK_S_V_EB", "BRK_N_STACK_STATE",
+    "BRK_O_FN", "BRK_O_FN_MEAN", "BRK_O_X_EB", "BRK_O_V_EB", "BRK_O_FORCE", "BRK_O_IQ",
+    "BRK_O_SPEED", "BRK_O_F_MEAS", "BRK_N_OUT", "BrakeParams", "brake_step", "EBrake",
+]
+
+N_EMA = 4
+
+BRK_S_X_EB = 0
+BRK_S_V_EB = 1
+BRK_N_STACK_STATE = 2
+
+BRK_O_FN = 0            # clamp force at the end of the step [N]
+BRK_O_FN_MEAN = 1       # clamp force averaged over the step [N]
+BRK_O_X_EB = 2          # disk position [m]
+BRK_O_V_EB = 3          # disk speed [m/s]
+BRK_O_FORCE = 4         # 4 pad forces [N]: out[BRK_O_FORCE + i]
+BRK_O_IQ = 8            # 4 true i_q [A]
+BRK_O_SPEED = 12        # 4 motor speeds [rad/s]
+BRK_O_F_MEAS = 16       # 4 load-cell A/D samples [N]
+BRK_N_OUT = 20
+
+
+def _four_baseline():
+    return (EmaParams.baseline(),) * N_EMA
+
+
+@dataclass(frozen=True)
+class BrakeParams:
+    """emas: four EmaParams (may differ, e.g. per-actuator gaps or faults); stack: BrakeStackParams."""
+
+    emas: tuple = field(default_factory=_four_baseline)
+    stack: st.BrakeStackParams = field(default_factory=st.BrakeStackParams.baseline)
+
+    def __post_init__(self) -> None:
+        emas = tuple(self.emas)
+        if len(emas) != N_EMA:
+            raise ValueError(f"BrakeParams.emas must hold {N_EMA} EmaParams, got {len(emas)}")
+        for i, e in enumerate(emas):
+            check_type("BrakeParams", f"emas[{i}]", e, EmaParams)
+        check_type("BrakeParams", "stack", self.stack, st.BrakeStackParams)
+        object.__setattr__(self, "emas", emas)
+
+    @classmethod
+    def baseline(cls, switching: bool = False, gap: float | None = None) -> "BrakeParams":
+        e = EmaParams.baseline(switching=switching)
+        if gap is not None:
+            e = replace(e, pad=replace(e.pad, gap=gap))
+        return cls(emas=(e,) * N_EMA, stack=st.BrakeStackParams.baseline())
+
+    def ema_array(self) -> np.ndarray:
+        """(4, EMA_N_PARAMS) float64, one EmaParams.as_array() per row."""
+        return np.ascontiguousarray(np.stack([e.as_array() for e in self.emas]))
+
+    def stack_array(self) -> np.ndarray:
+        return self.stack.as_array()
+
+
+@njit(cache=True)
+def brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, out):
+    """Advance the four EMAs and the disks over one base step dt [s] (n_sub RK4 substeps)."""
+    ne = ema_states.shape[0]
+    nc = EMA_N_CONT
+    h = dt / n_sub
+    y0 = np.empty((ne, nc))
+    yt = np.empty((ne, nc))
+    k1 = np.empty((ne, nc))
+    k2 = np.empty((ne, nc))
+    k3 = np.empty((ne, nc))
+    k4 = np.empty((ne, nc))
+    vp = np.empty((ne, 3))
+    fe = np.empty(ne)
+    f_acc = 0.0
+    for j in range(n_sub):
+        for e in range(ne):
+            _ema_controls(ema_states[e], force_cmd[e], MODE_FORCE, p_ema[e], h, vp[e])
+            for k in range(nc):
+                y0[e, k] = ema_states[e, k]
+        x0 = stack_state[BRK_S_X_EB]
+        v0 = stack_state[BRK_S_V_EB]
+        # stage 1
+        fn = 0.0
+        for e in range(ne):
+            f, _ = _ema_rhs(y0[e], vp[e], x0, v0, p_ema[e], False, k1[e])
+            fn += f
+        fn1 = fn
+        kx1 = v0
+        kv1 = st.stack_acceleration(fn, x0, v0, p_stack)
+        # stage 2
+        xs = x0 + 0.5 * h * kx1
+        vs = v0 + 0.5 * h * kv1
+        fn = 0.0
+        for e in range(ne):
+            for k in range(nc):
+                yt[e, k] = y0[e, k] + 0.5 * h * k1[e, k]
+            f, _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k2[e])
+            fn += f
+        fn2 = fn
+        kx2 = vs
+        kv2 = st.stack_acceleration(fn, xs, vs, p_stack)
+        # stage 3
+        xs = x0 + 0.5 * h * kx2
+        vs = v0 + 0.5 * h * kv2
+        fn = 0.0
+        for e in range(ne):
+            for k in range(nc):
+                yt[e, k] = y0[e, k] + 0.5 * h * k2[e, k]
+            f, _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k3[e])
+            fn += f
+        fn3 = fn
+        kx3 = vs
+        kv3 = st.stack_acceleration(fn, xs, vs, p_stack)
+        # stage 4
+        xs = x0 + h * kx3
+        vs = v0 + h * kv3
+        fn = 0.0
+        for e in range(ne):
+            for k in range(nc):
+                yt[e, k] = y0[e, k] + h * k3[e, k]
+            f, _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k4[e])
+            fn += f
+        fn4 = fn
+        kx4 = vs
+        kv4 = st.stack_acceleration(fn, xs, vs, p_stack)
+        # update
+        c = h / 6.0
+        for e in range(ne):
+            for k in range(nc):
+                ema_states[e, k] = y0[e, k] + c * (k1[e, k] + 2.0 * k2[e, k] + 2.0 * k3[e, k] + k4[e, k])
+            ema_states[e, EMA_S_TICK] += 1.0                # substep counter
+        stack_state[BRK_S_X_EB] = x0 + c * (kx1 + 2.0 * kx2 + 2.0 * kx3 + kx4)
+        stack_state[BRK_S_V_EB] = v0 + c * (kv1 + 2.0 * kv2 + 2.0 * kv3 + kv4)
+        f_acc += (fn1 + 2.0 * fn2 + 2.0 * fn3 + fn4) / 6.0
+    x_eb = stack_state[BRK_S_X_EB]
+    v_eb = stack_state[BRK_S_V_EB]
+    eo = np.zeros(EMA_N_OUT)
+    fn = 0.0
+    for e in range(ne):
+        _ema_outputs(ema_states[e], p_ema[e], x_eb, v_eb, 0.0, 0.0, eo)
+        fe[e] = eo[EMA_O_FORCE]
+        fn += fe[e]
+        out[BRK_O_FORCE + e] = eo[EMA_O_FORCE]
+        out[BRK_O_IQ + e] = eo[EMA_O_IQ]
+        out[BRK_O_SPEED + e] = eo[EMA_O_SPEED]
+        out[BRK_O_F_MEAS + e] = eo[EMA_O_F_MEAS]
+    out[BRK_O_FN] = fn
+    out[BRK_O_FN_MEAN] = f_acc / n_sub
+    out[BRK_O_X_EB] = x_eb
+    out[BRK_O_V_EB] = v_eb
+
+
+class EBrake:
+    """Stateless E-brake object holding its frozen parameters; the state arrays are the caller's.
+
+        brake = EBrake(BrakeParams.baseline()); brake.check_rates(1e-4, 10)
+        ema_states, stack_state = brake.initial_state()
+        out = brake.step(ema_states, stack_state, brake.force_commands(F_clamp_cmd), 1e-4, 10)
+        T_brk = brake.torque(out[BRK_O_FN], omega_wheel, T_other)
+    """
+
+    def __init__(self, params: BrakeParams | None = None):
+        self.params = params if params is not None else BrakeParams.baseline()
+        self.p_ema = self.params.ema_array()
+        self.p_stack = self.params.stack_array()
+
+    def initial_state(self, t_w0: float | None = None):
+        ema_states = np.ascontiguousarray(np.stack([ema_initial_state(self.p_ema[i], t_w0) for i in range(N_EMA)]))
+        stack_state = np.array([st.stack_rest_position(self.p_stack), 0.0], dtype=np.float64)
+        return ema_states, stack_state
+
+    def check_rates(self, dt: float, n_sub: int):
+        return [check_rates(self.p_ema[i], dt, n_sub) for i in range(N_EMA)]
+
+    def force_commands(self, clamp_cmd: float) -> np.ndarray:
+        """Equal share of a clamp-force command [N] for the four EMAs."""
+        return np.full(N_EMA, max(float(clamp_cmd), 0.0) / N_EMA)
+
+    def step(self, ema_states, stack_state, force_cmd, dt, n_sub, out=None) -> np.ndarray:
+        if out is None:
+            out = np.zeros(BRK_N_OUT)
+        brake_step(ema_states, stack_state, np.asarray(force_cmd, dtype=np.float64), self.p_ema,
+                   self.p_stack, float(dt), int(n_sub), out)
+        return out
+
+    def torque(self, f_n: float, omega_wheel: float, t_other: float) -> float:
+        """Eq. 14 brake torque on the wheel [N m] (brake_stack.brake_torque)."""
+        return st.brake_torque(float(f_n), float(omega_wheel), float(t_other), self.p_stack)

@@ -1,0 +1,137 @@
+"""The electro-hydraulic load actuator with the rig's hybrid position/force control (§2.1-2.2, §2.4).
+
+RT computer, every controller period T:
+
+    F_z  = A/D(load cell),  x = A/D(LVDT)                     sensors: second order + quantisation
+    u_p  = PositionLoop(x_set = -z_ref, x)                     Fig. 4, first order + saturation
+    u_f  = ForceLoop(F_cmd, F_z, bounds [-1, u_p])             eq. (1) with the dynamic saturation
+    u_v  = TransportDelay(u_f)                                  computation delay (§2.4)
+
+Actuator, every base step: the servovalve, chamber pressures, by-pass and seal friction of eq. (5)
+integrated in compiled substeps (`actuators.hydraulics.hla_substeps`) with the rod-to-cylinder
+extension and its rate from MuJoCo; the net force acts on the `hla_stroke` tendon (> 0 extends the
+rod, pushing the platform down). The cylinder body's own dynamics (eq. 6) and the attachments are
+MuJoCo bodies and joints, so x is the relative extension the kernel needs.
+
+`injection` (analyses only) adds a test signal to the valve command after the delay, breaking the
+loop at the valve input: the open-loop response is then L = -u_f / (u_f + d) (Fig. 10).
+"""
+
+from __future__ import annotations
+
+import math
+
+from actuators.hydraulics import (
+    OUT_FORCE,
+    OUT_P1,
+    OUT_P2,
+    OUT_QBP,
+    OUT_SPOOL,
+    hla_substeps,
+    initial_state,
+    new_output,
+    rest_state_for_force,
+)
+from actuators.hydraulics.actuator import HlaParams
+from actuators.hydraulics.cylinder import Cylinder
+from actuators.hydraulics.fluid import Fluid
+from actuators.hydraulics.orifice import Orifice
+from actuators.hydraulics.seal_friction import SealFriction
+from actuators.hydraulics.servovalve import Servovalve
+
+from ..control.force_loop import ForceLoop, ForceLoopGains
+from ..control.position_loop import PositionLoop, PositionLoopGains
+from ..control.sensors import Sensor, SensorParams
+from ..control.transport_delay import TransportDelay
+from ..params import Rig
+
+
+def hla_params(rig: Rig) -> HlaParams:
+    """The rig's [hydraulics] and [hla] sections as the kernel's parameter record."""
+    h = rig.hydraulics
+    fluid = Fluid(**h.fluid.model_dump())
+    valve = Servovalve(**h.servovalve.model_dump())
+    cyl = Cylinder.from_bore(bore=rig.hla.bore_diameter, rod=h.cylinder.rod_diameter, stroke=rig.hla.stroke,
+                             dead_volume_1=h.cylinder.dead_volume_1, dead_volume_2=h.cylinder.dead_volume_2,
+                             leakage_coefficient=h.cylinder.leakage_coefficient)
+    d = h.bypass.diameter
+    bypass = Orifice(area=math.pi / 4 * d ** 2, hydraulic_diameter=max(d, 1e-6),
+                     discharge_coefficient=h.bypass.discharge_coefficient,
+                     critical_flow_number=h.bypass.critical_flow_number)
+    friction = SealFriction(**h.seal_friction.model_dump())
+    return HlaParams(fluid=fluid, servovalve=valve, cylinder=cyl, bypass=bypass, friction=friction,
+                     supply_pressure=h.supply_pressure, return_pressure=h.return_pressure,
+                     oil_temperature=h.oil_temperature)
+
+
+def force_loop_gains(rig: Rig) -> ForceLoopGains:
+    return ForceLoopGains(**rig.force_loop.model_dump())
+
+
+class ElectroHydraulicHla:
+    #: extra signals this component records: name -> unit
+    SIGNALS = {"p1": "Pa", "p2": "Pa", "bypass_flow": "m^3/s", "spool": "m", "valve_cmd": "-",
+               "position_bound": "-", "load_cell_meas": "N"}
+
+    def __init__(self, rig: Rig, moving_weight: float):
+        self.params = hla_params(rig)
+        self.p = self.params.as_array()
+        self.n_sub = rig.hydraulics.substeps
+        T = rig.simulation.controller_period
+        dt = rig.simulation.timestep
+        self.force_loop = ForceLoop(force_loop_gains(rig), T)
+        self.position_loop = PositionLoop(PositionLoopGains(rig.position_loop.gain, rig.position_loop.time_constant), T)
+        self.delay = TransportDelay(int(round(rig.rt_computer.transport_delay / T)))
+        s = rig.sensors
+        self.load_cell = Sensor(SensorParams(s.load_cell.bandwidth, s.load_cell.damping, s.load_cell.full_scale,
+                                             s.load_cell.bits), dt)
+        self.lvdt = Sensor(SensorParams(s.lvdt.bandwidth, s.lvdt.damping, s.lvdt.full_scale, s.lvdt.bits), dt)
+        self.weight = moving_weight
+        self.out = new_output()
+        self.injection = None            # callable t -> valve-command offset (analyses)
+        self.open_loop = False           # analyses: the valve gets u_hold + injection, the loops are bypassed
+        self.reset()
+
+    def reset(self, meas=None, hold_force: float | None = None) -> None:
+        """At rest holding `hold_force` (default: the moving assembly, -W): chambers at the pressures that
+        carry it, valve at the command that keeps them, sensors reading the initial state."""
+        x0 = meas.hla_stroke if meas is not None else 0.0
+        f0 = -self.weight if hold_force is None else hold_force
+        p1, p2, u_hold = rest_state_for_force(self.params, f0)
+        self.state = initial_state(self.params, p1, p2, spool=u_hold * self.params.servovalve.spool_stroke)
+        self.u_valve = u_hold
+        self.u_force = u_hold
+        self.u_hold = u_hold
+        self.force = f0
+        self.force_loop.start_at(u_hold, f_cmd=f0, f_meas=f0)
+        self.position_loop.reset(u0=0.0 if hold_force is None else 1.0)
+        self.delay.reset(u_hold)
+        self.load_cell.reset(f0)
+        self.lvdt.reset(x0)
+        self._t = 0.0
+
+    def control(self, t: float, force_cmd: float, z_ref: float, z_ref_rate: float, meas) -> None:
+        f_z = self.load_cell.sample()
+        x = self.lvdt.sample()
+        u_pos = self.position_loop.step(-z_ref, x)
+        self.u_force = self.force_loop.step(force_cmd, f_z, -1.0, u_pos)
+        u = self.delay.push(self.u_force) if not self.open_loop else self.u_hold
+        if self.injection is not None:
+            u += self.injection(t)
+        self.u_valve = min(max(u, -1.0), 1.0)
+        self._f_z = f_z
+
+    def step(self, dt: float, meas) -> float:
+        self.load_cell.advance(meas.load_cell_force)
+        self.lvdt.advance(meas.hla_stroke)
+        hla_substeps(self.state, self.u_valve, meas.hla_stroke, meas.hla_stroke_rate, self.p, dt, self.n_sub, self.out)
+        self.force = self.out[OUT_FORCE]
+        return self.force
+
+    def signal_values(self) -> tuple[float, ...]:
+        o = self.out
+        return (o[OUT_P1], o[OUT_P2], o[OUT_QBP], o[OUT_SPOOL], self.u_valve, self.position_loop.u,
+                getattr(self, "_f_z", 0.0))
+
+
+__all__ = ["ElectroHydraulicHla", "hla_params", "force_loop_gains"]

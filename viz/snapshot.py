@@ -1,0 +1,249 @@
+"""Render a recording with its default blueprint at one instant to a PNG, headless (no screen, no GPU).
+
+How: start the real viewer binary (``rerun_cli/rerun``) with ``--headless --bind 127.0.0.1`` on a free port in its
+own process group, drive it with ``rerun.experimental.ViewerClient``: open the file, poll ``get_state()`` until
+nothing is loading, put the ``sim_time`` cursor at T (paused), then take screenshots until two in a row are
+identical (the first ones can miss chunks still streaming in from the viewer's catalog, and the start-up toast
+fades). The viewer's process group is killed in all cases. The PNG is written to a temporary file next to
+``out_png`` and renamed.
+
+Needs Vulkan software rendering (Mesa lavapipe): Debian packages ``mesa-vulkan-drivers libvulkan1``. About
+3-5 s per snapshot on 2 CPU cores.
+
+CLI (hooked into ``elisa-twin snapshot``)::
+
+    elisa-twin snapshot RECORDING.rrd --at T --out FILE.png [--width 1280] [--height 720] [--timeout 60]
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from .layout import TIMELINE
+from .viewer import free_port, viewer_binary, wait_for_port
+
+__all__ = ["snapshot", "main_snapshot", "VULKAN_PACKAGES"]
+
+VULKAN_PACKAGES = "mesa-vulkan-drivers libvulkan1"
+_GPU_WORDS = ("adapter", "vulkan", "wgpu", "graphics", "gpu")
+
+
+def _log_tail(log_path: Path, n: int = 4000) -> str:
+    try:
+        return log_path.read_text(errors="replace")[-n:]
+    except OSError:
+        return ""
+
+
+def _viewer_failed(log_path: Path, what: str) -> RuntimeError:
+    tail = _log_tail(log_path)
+    low = tail.lower()
+    if any(w in low for w in _GPU_WORDS) and ("panic" in low or "error" in low or "no " in low):
+        return RuntimeError(f"the headless rerun viewer {what}: no usable Vulkan adapter; install the Debian "
+                            f"packages {VULKAN_PACKAGES}")
+    last = next((ln.strip() for ln in reversed(tail.splitlines()) if ln.strip()), "no output")
+    return RuntimeError(f"the headless rerun viewer {what} ({last[:200]}); it needs Vulkan: Debian packages "
+                        f"{VULKAN_PACKAGES}")
+
+
+def _kill_group(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        for sig, wait in ((signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
+            try:
+                os.killpg(proc.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                proc.wait(timeout=wait)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+    else:
+        try:                                           # children left in the group (none expected)
+            os.killpg(proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+    try:
+        proc.wait(timeout=5.0)
+    except subprocess.TimeoutExpired:
+        pass
+
+
+def snapshot(recording_path, at_time_s: float, out_png, width: int = 1280, height: int = 720,
+             timeout_s: float = 60.0, *, timeline: str = TIMELINE) -> Path:
+    """Render ``recording_path`` with its default blueprint at ``at_time_s`` on ``timeline`` to ``out_png``.
+
+    Raises FileNotFoundError (no such recording), ValueError (bad time, outside the recording, or not a
+    recording), RuntimeError (one line: viewer binary missing, no Vulkan, viewer failed or timed out).
+    Returns the path written.
+    """
+    rec_path = Path(recording_path)
+    if not rec_path.is_file():
+        raise FileNotFoundError(f"no such recording: {rec_path}")
+    t = float(at_time_s)
+    if not math.isfinite(t) or t < 0:
+        raise ValueError(f"the time must be a finite number of seconds >= 0, got {at_time_s!r}")
+    width, height = int(width), int(height)
+    if width < 64 or height < 64:
+        raise ValueError(f"the image must be at least 64x64 pixels, got {width}x{height}")
+    out = Path(out_png)
+    out.parent.mkdir(parents=True, exist_ok=True)
+
+    from PIL import Image
+    from rerun.experimental import ViewerClient
+
+    exe = viewer_binary()
+    deadline = time.monotonic() + float(timeout_s)
+    port = free_port()
+    log_fd, log_name = tempfile.mkstemp(prefix="rerun-snapshot-", suffix=".log")
+    log_path = Path(log_name)
+    cmd = [exe, "--headless", "--bind", "127.0.0.1", "--port", str(port), "--hide-welcome-screen",
+           "--window-size", f"{width}x{height}"]
+    # The headless viewer announces itself with an INFO log line that becomes a toast over the top-right corner
+    # of the picture; keep that one target at WARN.
+    rust_log = os.environ.get("RUST_LOG", "info")
+    env = dict(os.environ, RUST_LOG=f"{rust_log},re_viewer::headless=warn")
+    tmp = None
+    try:
+        try:
+            proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log_fd, stderr=subprocess.STDOUT,
+                                    start_new_session=True, env=env)
+        except OSError as err:
+            raise RuntimeError(f"cannot start the rerun viewer {exe}: {err}") from None
+        try:
+            if not wait_for_port("127.0.0.1", port, max(1.0, deadline - time.monotonic()), proc):
+                raise _viewer_failed(log_path, "did not start" if proc.poll() is None else
+                                     f"exited with status {proc.returncode}")
+            url = f"rerun+http://127.0.0.1:{port}/proxy"
+            client = None
+            while client is None:
+                try:
+                    client = ViewerClient.connect(url)
+                    client.get_state()
+                except Exception:  # noqa: BLE001 - the gRPC server is up, the viewer may not answer yet
+                    client = None
+                    if proc.poll() is not None:
+                        raise _viewer_failed(log_path, f"exited with status {proc.returncode}") from None
+                    if time.monotonic() > deadline:
+                        raise _viewer_failed(log_path, "did not answer") from None
+                    time.sleep(0.1)
+
+            try:
+                opened = client.open(str(rec_path.resolve()))
+            except Exception as err:  # noqa: BLE001 - the viewer's one-line reason
+                raise ValueError(f"the viewer cannot open {rec_path}: {str(err).splitlines()[0][:200]}") from None
+            rec = None
+            idle_since = None
+            while True:
+                state = client.get_state()
+                recs = [r for r in state.recordings if not opened.store_ids or r.store_id in opened.store_ids]
+                rec = next((r for r in recs if any(tl.name == timeline for tl in r.timelines)), None)
+                if not state.loading and rec is not None:
+                    break
+                if not state.loading:                  # loaded, but no such timeline (yet): give it a moment
+                    idle_since = idle_since or time.monotonic()
+                    if time.monotonic() - idle_since > 3.0:
+                        break
+                if proc.poll() is not None:
+                    raise _viewer_failed(log_path, f"exited with status {proc.returncode} while loading")
+                if time.monotonic() > deadline:
+                    raise RuntimeError(f"timed out after {timeout_s:g} s loading {rec_path} into the viewer")
+                time.sleep(0.05)
+            if rec is None:
+                raise ValueError(f"{rec_path} is not a rerun recording with a '{timeline}' timeline")
+            tl = next(tl for tl in rec.timelines if tl.name == timeline)
+            start, end = (tl.start or 0) * 1e-9, (tl.end or 0) * 1e-9
+            if not (start - 1e-9 <= t <= end + 1e-9):
+                raise ValueError(f"{t:g} s is outside the recording's {timeline} range {start:g} .. {end:g} s")
+
+            client.set_time(timeline, duration=t, play_state="paused", recording=rec.store_id)
+            client.take_screenshot()                   # throw-away: the first frame may miss data
+            time.sleep(1.0)
+            prev = None
+            png = b""
+            while True:
+                png = client.take_screenshot(max_size=max(width, height))
+                if prev is not None and png == prev:
+                    break
+                if time.monotonic() > deadline:
+                    break                              # not settled, but the last frame is the best we have
+                prev = png
+                time.sleep(0.3)
+        finally:
+            _kill_group(proc)
+
+        img = Image.open(io.BytesIO(png))
+        img.load()
+        img = img.convert("RGB")
+        if img.size != (width, height):
+            img = img.resize((width, height), Image.LANCZOS)
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".part", dir=out.parent)
+        os.close(fd)
+        tmp = Path(tmp_name)
+        img.save(tmp, format="PNG")
+        os.replace(tmp, out)
+        tmp = None
+        return out
+    finally:
+        os.close(log_fd)
+        log_path.unlink(missing_ok=True)
+        if tmp is not None:
+            tmp.unlink(missing_ok=True)
+
+
+def _seconds(text: str) -> float:
+    s = str(text).strip()
+    for suffix in (" s", "s"):
+        if s.endswith(suffix):
+            s = s[: -len(suffix)].strip()
+            break
+    return float(s)
+
+
+def main_snapshot(argv: list[str] | None = None) -> int:
+    """``elisa-twin snapshot RECORDING.rrd --at T --out FILE.png``: 0 on success, 2 on a usage error (missing
+    file, bad time), 1 if the viewer cannot render. Errors are one line on stderr."""
+    prog = "elisa-twin snapshot"
+    p = argparse.ArgumentParser(prog=prog, description="render a recording at one instant to a PNG (headless)")
+    p.add_argument("recording", help="a recording.rrd")
+    p.add_argument("--at", required=True, help="simulated time in seconds, e.g. 2 or '2 s'")
+    p.add_argument("--out", required=True, help="output .png")
+    p.add_argument("--width", type=int, default=1280)
+    p.add_argument("--height", type=int, default=720)
+    p.add_argument("--timeout", type=float, default=60.0, help="seconds before giving up (default 60)")
+    try:
+        args = p.parse_args(argv)
+    except SystemExit as e:
+        return int(e.code or 0)
+
+    def fail(code: int, msg: str) -> int:
+        print(f"{prog}: error: {msg}", file=sys.stderr)
+        return code
+
+    try:
+        at = _seconds(args.at)
+    except ValueError:
+        return fail(2, f"--at: not a time in seconds: {args.at!r}")
+    if not Path(args.recording).is_file():
+        return fail(2, f"no such recording: {args.recording}")
+    try:
+        out = snapshot(args.recording, at, args.out, width=args.width, height=args.height, timeout_s=args.timeout)
+    except (FileNotFoundError, ValueError) as e:
+        return fail(2, str(e))
+    except RuntimeError as e:
+        return fail(1, str(e))
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main_snapshot())
