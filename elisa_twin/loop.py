@@ -36,6 +36,7 @@ import numpy as np
 
 from . import plant as P
 from .actuation import make_brake, make_load_actuator
+from .control.antiskid import Antiskid
 from .drum_drive import DrumDrive
 from .errors import UserError
 from .measurements import Measurements
@@ -57,7 +58,7 @@ SIGNALS: dict[str, str] = {
     "wheel_tip_speed": "m/s", "effective_radius": "m", "shock_force": "N", "shock_gas_force": "N",
     "shock_hydraulic_force": "N", "shock_friction_force": "N", "shock_stroke_rate": "m/s",
     "drum_motor_torque": "N*m", "wheel_rolling_resistance": "N*m", "drum_rolling_resistance": "N*m",
-    "x_rw": "m", "load_cell_force": "N",
+    "x_rw": "m", "load_cell_force": "N", "antiskid_cmd": "-",
 }
 #: joint coordinates recorded too (m for slides, rad for hinges): the recording can be rebuilt from them
 JOINT_SIGNALS = {"q_cylinder_mount": "m", "q_rod_slide": "m", "q_platform_slide": "m", "q_leg_mount": "m",
@@ -152,6 +153,7 @@ class Twin:
         self.moving_weight = self.adapter.moving_mass() * rig.simulation.gravity
         self.hla = make_load_actuator(rig, self.moving_weight)
         self.brake = make_brake(rig)
+        self.antiskid = Antiskid(rig.antiskid, surface_by_name(scenario.surface), rig.simulation.controller_period)
         self.drive = DrumDrive(rig.drum_motor)
         self.drive.period = rig.simulation.controller_period
         self.sequencer = Sequencer(scenario, self.drum_radius)
@@ -162,7 +164,7 @@ class Twin:
         """Forces computed in Python are explicit for MuJoCo: refuse steps that would make them unstable."""
         rig, dt = self.rig, self.dt
         slope = rig.brake.max_torque / rig.brake.speed_regularization          # N m s/rad
-        if slope * dt / rig.wheel.inertia >= 1.0:
+        if rig.brake.model == "ideal" and slope * dt / rig.wheel.inertia >= 1.0:
             raise UserError(f"ideal brake slope {slope:.3g} N m s/rad is unstable at dt = {dt:g} s "
                             f"(needs max_torque*dt/(omega_s*I_w) < 1)", key="brake.speed_regularization")
         unsprung = rig.wheel.mass + rig.shock_absorber.axle_mass
@@ -218,6 +220,7 @@ class Twin:
         meas.platform_z = out[P.O_PLATFORM_Z]
         self.hla.reset(meas, hold)
         self.brake.reset()
+        self.antiskid.reset()
         self.drive.reset()
         self.sequencer.reset()
 
@@ -244,7 +247,8 @@ class Twin:
         joint_qadr = np.append(qadr, a.flywheel_qpos if a.flywheel_qpos >= 0 else -1)
         has_fly = a.flywheel_qpos >= 0
         c_joint = _COL["q_cylinder_mount"]
-        hla, brake, drive, seq = self.hla, self.brake, self.drive, self.sequencer
+        hla, brake, drive, seq, antiskid = self.hla, self.brake, self.drive, self.sequencer, self.antiskid
+        c_w = self.rig.wheel.bearing_damping
         cmd = seq.out
         motor_torque = 0.0
         x_rw = x_rw_dot = 0.0
@@ -258,6 +262,7 @@ class Twin:
             P.plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, slip_tendon, slip_wrap,
                          rig_p, sa_p, tire_p, x_rw, x_rw_dot, out)
             meas.wheel_speed = out[P.O_WHEEL_SPEED]     # read by the actuators every base step
+            meas.wheel_other_torque = out[P.O_FT] * out[P.O_REFF] + out[P.O_WHEEL_RR] - c_w * meas.wheel_speed
             meas.hla_stroke = out[P.O_HLA_STROKE]
             meas.hla_stroke_rate = out[P.O_HLA_STROKE_RATE]
             meas.load_cell_force = out[P.O_LOAD_CELL]
@@ -272,7 +277,7 @@ class Twin:
                 meas.slip = out[P.O_SLIP]
                 seq.step(t, meas)
                 hla.control(t, cmd.force_cmd, cmd.z_ref, cmd.z_ref_rate, meas)
-                brake.control(t, cmd.brake_cmd, meas)
+                brake.control(t, antiskid.step(cmd.brake_cmd, meas.slip, meas.drum_tip_speed), meas)
                 motor_torque = drive.step(t, cmd.drum_target, cmd.drum_engaged, meas)
             ctrl[i_hla] = hla.step(dt, meas)
             ctrl[i_brake] = brake.step(dt, meas)
@@ -311,6 +316,7 @@ class Twin:
                 r[28] = out[P.O_DRUM_RR]
                 r[29] = x_rw
                 r[30] = out[P.O_LOAD_CELL]
+                r[31] = antiskid.factor
                 r[c_joint:c_joint + 7] = qpos[qadr]
                 r[c_joint + 7] = qpos[joint_qadr[7]] if has_fly else 0.0
                 if n_hla:

@@ -21,6 +21,7 @@ class Measurements:
     platform_v: float = 0.0       # m/s
     tire_force: float = 0.0       # N, tire normal force
     wheel_speed: float = 0.0      # rad/s
+    wheel_other_torque: float = 0.0  # N m, torque on the wheel from all but the brake (eq. 14's T_other)
     drum_speed: float = 0.0       # rad/s
     drum_tip_speed: float = 0.0   # m/s
     slip: float = 0.0             # -

@@ -253,9 +253,40 @@ class DrumMotor(Model):
 
 
 class Brake(Model):
-    model: Literal["ideal"]
+    model: Literal["electromechanical", "ideal"]   # the four-EMA E-brake of §2.5, or torque = command
+    # ideal brake (characterization option)
     max_torque: Q("N*m", gt=0)
     speed_regularization: Q("rad/s", gt=0)          # omega_s in T = T_cmd tanh(omega/omega_s)
+    # E-brake (actuators/ema): the keys a test engineer changes; the rest is actuators/ema baseline()
+    pad_gap: Q("m", gt=0)                           # running clearance of each EMA's pad
+    sliding_friction: Q("", gt=0)                   # f_eb of eq. 14
+    adhering_friction: Q("", gt=0)                  # f_eb* of eq. 14
+    friction_radius: Q("m", gt=0)
+    friction_faces: int
+    inverter: Literal["average", "switching"]       # PWM inverter model (switching: 10 kHz carrier)
+    substeps: int                                   # RK4 substeps of the EMA electrics per base step
+
+    @model_validator(mode="after")
+    def _brake(self):
+        if self.adhering_friction < self.sliding_friction:
+            raise ValueError("adhering_friction must be >= sliding_friction (eq. 14)")
+        if not 1 <= self.friction_faces <= 16 or not 1 <= self.substeps <= 200:
+            raise ValueError("friction_faces must be 1..16 and substeps 1..200")
+        return self
+
+    @property
+    def torque_per_clamp_force(self) -> float:
+        """f_eb r_eff N_faces [m]: sliding brake torque per newton of clamp force."""
+        return self.sliding_friction * self.friction_radius * self.friction_faces
+
+
+class Antiskid(Model):
+    enabled: bool
+    target_fraction: Q("", gt=0, le=1)              # target slip / Burckhardt peak slip of the surface
+    gain_p: Q("", ge=0)                             # per unit slip error
+    gain_i: Q("1/s", ge=0)
+    release_slip: Q("", gt=0, le=1)                 # slip above which the brake is released at once
+    min_speed: Q("m/s", ge=0)                       # inactive below this drum tip speed
 
 
 class Rig(Model):
@@ -277,6 +308,7 @@ class Rig(Model):
     inertia_disks: InertiaDisks
     drum_motor: DrumMotor
     brake: Brake
+    antiskid: Antiskid
 
     @model_validator(mode="after")
     def _geometry(self):

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from ..params import Rig
 from .electrohydraulic_hla import ElectroHydraulicHla
+from .electromechanical_brake import ElectromechanicalBrake
 from .ideal_brake import IdealBrake
 from .ideal_hla import IdealHla
 
@@ -33,7 +34,9 @@ def make_load_actuator(rig: Rig, moving_weight: float):
 def make_brake(rig: Rig):
     if rig.brake.model == "ideal":
         return IdealBrake(rig.brake)
+    if rig.brake.model == "electromechanical":
+        return ElectromechanicalBrake(rig)
     raise ValueError(f"unknown brake.model {rig.brake.model!r}")
 
 
-__all__ = ["ElectroHydraulicHla", "IdealBrake", "IdealHla", "make_brake", "make_load_actuator"]
+__all__ = ["ElectroHydraulicHla", "ElectromechanicalBrake", "IdealBrake", "IdealHla", "make_brake", "make_load_actuator"]

@@ -32,11 +32,19 @@ masses) and pitch inertia I_y about the CG, leg forces F > 0 in compression (pus
 
     m  z_G''    = n_MLG F_MLG + F_NLG - W + (L + L_T) cos(theta) + (T - D) sin(theta)
     I_y theta'' = n_MLG F_MLG r_MLG + F_NLG r_NLG + L (H_L - X_G) + L_T (H_Lt - X_G)
-                  - T (H_T - Y_G) + D (H_D - Y_G)
+                  - T (H_T - Y_G) + D (H_D - Y_G) + (X_G sin(theta) + Y_G cos(theta)) R_x
 
     r_j = (x_j - X_G) cos(theta) + Y_G sin(theta)   horizontal lever of the (vertical) leg force j about
                                                     the CG, x_j = 0 for the MLG, H_NLG for the NLG
     W = m g, n_MLG = 2 (symmetric main gear, null roll: both MLG legs carry the same F_MLG).
+
+    R_x = m a_x - (T - D) cos(theta) + (L + L_T) sin(theta)
+        the horizontal force the runway applies at the MLG point O (forward > 0): the horizontal speed v
+        is imposed (on the rig by the drum), so the runway reacts the horizontal components of the
+        body-axis forces and supplies the deceleration m a_x, a_x = dv/dt. Applied at the MLG, it makes
+        the moment balance exactly eq. 2's moment equation about the MLG (where it has no arm); its
+        m a_x part is the load transfer to the nose gear when braking (nose-down moment m |a_x| Y_G).
+        a_x = 0 reproduces eq. 2 as printed.
 
 Vertical displacement of the strut attachment j from the reference (for the gear kinematics):
 
@@ -83,6 +91,8 @@ __all__ = [
     "aero_kernel",
     "airframe_accelerations",
     "attachment_motion",
+    "horizontal_reaction",
+    "pitching_moment",
     "AC_MASS", "AC_INERTIA", "AC_XG", "AC_YG", "AC_H_NLG", "AC_H_L", "AC_H_LT", "AC_H_D", "AC_H_T",
     "AC_RHO", "AC_A_WING", "AC_A_TAIL", "AC_A_DRAG", "AC_THRUST", "AC_G", "AC_N_MLG", "AC_N_PARAMS",
 ]
@@ -268,13 +278,28 @@ def attachment_motion(z, zd, th, thd, x_attach, ac):
 
 
 @njit(cache=True)
-def airframe_accelerations(th, lift, tail_lift, drag, thrust, f_mlg, r_mlg, f_nlg, r_nlg, ac):
-    """(z_G'' [m/s^2], theta'' [rad/s^2]) from eq. 2 written about the CG (module docstring)."""
+def horizontal_reaction(th, lift, tail_lift, drag, thrust, a_x, ac):
+    """R_x [N]: horizontal runway force at the MLG point for the imposed speed (module docstring)."""
+    return ac[AC_MASS] * a_x - (thrust - drag) * math.cos(th) + (lift + tail_lift) * math.sin(th)
+
+
+@njit(cache=True)
+def pitching_moment(th, lift, tail_lift, drag, thrust, a_x, ac):
+    """Moment about the CG [N m] (nose up > 0) of the aerodynamic forces, thrust and R_x."""
+    r_x = horizontal_reaction(th, lift, tail_lift, drag, thrust, a_x, ac)
+    return (lift * (ac[AC_H_L] - ac[AC_XG]) + tail_lift * (ac[AC_H_LT] - ac[AC_XG])
+            - thrust * (ac[AC_H_T] - ac[AC_YG]) + drag * (ac[AC_H_D] - ac[AC_YG])
+            + (ac[AC_XG] * math.sin(th) + ac[AC_YG] * math.cos(th)) * r_x)
+
+
+@njit(cache=True)
+def airframe_accelerations(th, lift, tail_lift, drag, thrust, f_mlg, r_mlg, f_nlg, r_nlg, a_x, ac):
+    """(z_G'' [m/s^2], theta'' [rad/s^2]) from eq. 2 written about the CG (module docstring);
+    a_x = dv/dt [m/s^2] the imposed longitudinal acceleration."""
     c = math.cos(th)
     s = math.sin(th)
     n = ac[AC_N_MLG]
     m = ac[AC_MASS]
     fz = n * f_mlg + f_nlg - m * ac[AC_G] + (lift + tail_lift) * c + (thrust - drag) * s
-    my = (n * f_mlg * r_mlg + f_nlg * r_nlg + lift * (ac[AC_H_L] - ac[AC_XG]) + tail_lift * (ac[AC_H_LT] - ac[AC_XG])
-          - thrust * (ac[AC_H_T] - ac[AC_YG]) + drag * (ac[AC_H_D] - ac[AC_YG]))
+    my = n * f_mlg * r_mlg + f_nlg * r_nlg + pitching_moment(th, lift, tail_lift, drag, thrust, a_x, ac)
     return fz / m, my / ac[AC_INERTIA]

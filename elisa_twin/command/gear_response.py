@@ -23,7 +23,9 @@ linearised at the static stroke (its slope n p A^2 / (V0 - A s)), the tire at it
   with c_eq taken at the response to X0 at that frequency; frequency |lambda| / 2 pi, damping
   -Re lambda / |lambda|. The heave/pitch/wheel-hop modes are listed too.
 - ``required_force(...)``: the amplitude [N] of the dynamic MLG leg force (first harmonic) against f for
-  amplitude X0 (the "required" curves of Fig. 12), linear (describing function).
+  amplitude X0 (the "required" curves of Fig. 12), linear (describing function). ``nose="delayed"``: the
+  physical NLG phase at the reference speed; ``"worst"``: the NLG phase that maximises F_MLG (the
+  envelope over all pitches L0, |F_m| + |F_n|); ``"none"``: NLG on a smooth runway.
 - ``simulate_sine(...)``: the same from a nonlinear time simulation with the generator itself (static
   start at the reference speed, the sinusoid placed under the nose gear at t = 0, settled, then the
   first harmonic and the half peak-to-peak of F_MLG over whole cycles).
@@ -31,7 +33,11 @@ linearised at the static stroke (its slope n p A^2 / (V0 - A s)), the tire at it
   writes it with a CSV and a PNG (``elisa-twin analyze gear-response``).
 
 Reference speed: 22 m/s by default, where the paper's 10 m-pitch run crosses the leg resonance (§3.3);
-it sets the lift (static load) and the NLG delay. The curves are per main leg.
+it sets the lift (static load) and the NLG delay. The lift matters: it unloads the gear, and the gas
+spring softens faster than the load (k ~ p^(1 + 1/n)) while the inertia stays, so the resonance falls
+with speed (2.19 Hz without lift, 2.11 Hz at 22 m/s, ~1.5 Hz at 60 m/s with the shipped data). The
+JSON therefore also carries the envelope "at any speed": no lift and the worst NLG phase. All forces
+are per main leg.
 """
 
 from __future__ import annotations
@@ -73,6 +79,7 @@ __all__ = [
 ]
 
 DEFAULT_SPEED = 22.0                                   # m/s, paper §3.3 (resonance of the 10 m pitch run)
+NO_LIFT_SPEED = 1.0                                    # m/s: lift ~1e-4 W, the gear carries the whole weight
 DEFAULT_AMPLITUDES = (0.002, 0.005, 0.006, 0.010, 0.020)  # m
 DEFAULT_CHECKS = ((0.006, 2.25), (0.020, 1.67), (0.005, 2.2), (0.002, 2.25), (0.010, 1.0), (0.006, 4.0))
 
@@ -97,17 +104,33 @@ class LinearModel:
         c = self.c0 + c_m * self.g[0]
         return a, c
 
-    def response(self, f: float, x0: float, c_m: float, c_n: float, nose_input: bool = True):
-        """(F_MLG amplitude [N], stroke-rate amplitudes (V_m, V_n) [m/s]) at frequency f [Hz]."""
+    def response(self, f: float, x0: float, c_m: float, c_n: float, nose: str = "delayed"):
+        """(F_MLG amplitude [N], stroke-rate amplitudes (V_m, V_n) [m/s]) at frequency f [Hz], amplitude X0 [m].
+
+        nose: "delayed" (the NLG meets the wave H/v earlier, the physical case at this speed), "none" (NLG
+        on a smooth runway), "worst" (the NLG phase that maximises |F_MLG|: |F_m| + |F_n|, the envelope
+        over all pitches L0 at this static point)."""
         w = 2.0 * math.pi * f
         a, c = self.matrices(c_m, c_n)
-        dl = np.exp(1j * w * self.wheelbase / self.speed) if nose_input else 0.0   # the NLG leads by H/v
-        u = x0 * np.array([1.0, dl, 1j * w, 1j * w * dl])
-        x = np.linalg.solve(1j * w * np.eye(N_STATE) - a, self.b @ u)
-        force = c @ x + self.d @ u
-        return abs(force), (abs(self.g[0] @ x), abs(self.g[1] @ x))
+        mat = 1j * w * np.eye(N_STATE) - a
+        u_m = np.array([1.0, 0.0, 1j * w, 0.0])
+        u_n = np.array([0.0, 1.0, 0.0, 1j * w])
+        x = np.linalg.solve(mat, self.b @ np.column_stack([u_m, u_n]))
+        f_m = c @ x[:, 0] + self.d @ u_m
+        f_n = c @ x[:, 1] + self.d @ u_n
+        if nose == "delayed":
+            e = np.exp(1j * w * self.wheelbase / self.speed)            # the NLG leads by H/v
+        elif nose == "none":
+            e = 0.0
+        elif nose == "worst":
+            e = np.exp(1j * (np.angle(f_m) - np.angle(f_n))) if abs(f_n) > 0 else 0.0
+        else:
+            raise ValueError(f"nose must be 'delayed', 'none' or 'worst', got {nose!r}")
+        xs = x0 * (x[:, 0] + e * x[:, 1])
+        force = x0 * (f_m + e * f_n)
+        return abs(force), (abs(self.g[0] @ xs), abs(self.g[1] @ xs))
 
-    def consistent_damping(self, f: float, x0: float, nose_input: bool = True, tol: float = 1e-7,
+    def consistent_damping(self, f: float, x0: float, nose: str = "delayed", tol: float = 1e-7,
                            max_iter: int = 200):
         """Describing-function damping (c_m, c_n) consistent with the response at (f, X0)."""
         sp = self.static
@@ -117,7 +140,7 @@ class LinearModel:
         for _ in range(max_iter):
             c_m = equivalent_damping(mlg, sp.stroke_mlg, sp.f_tire_mlg, v[0])
             c_n = equivalent_damping(nlg, sp.stroke_nlg, sp.f_tire_nlg, v[1])
-            _, v_new = self.response(f, x0, c_m, c_n, nose_input)
+            _, v_new = self.response(f, x0, c_m, c_n, nose)
             v_new = np.maximum(np.asarray(v_new), 1e-12)
             v_next = np.sqrt(v * v_new)           # geometric relaxation: robust against the friction branch
             if np.all(np.abs(v_next - v) <= tol * np.maximum(v, 1e-9)):
@@ -132,7 +155,8 @@ class LinearModel:
 def _derivs(gen: ForceCommandGenerator, speed: float, y, u, sa_m, sa_n):
     dy = np.empty(N_STATE)
     out = np.empty(N_OUT)
-    model_derivatives(y, speed, u[0], u[2], u[1], u[3], gen._ac, gen._tab, sa_m, gen._gp_m, sa_n, gen._gp_n, dy, out)
+    model_derivatives(y, speed, 0.0, u[0], u[2], u[1], u[3], gen._ac, gen._tab, sa_m, gen._gp_m, sa_n, gen._gp_n,
+                      dy, out)
     return dy, out
 
 
@@ -185,7 +209,7 @@ def linearise(aircraft=None, rig=None, speed: float = DEFAULT_SPEED, *, generato
     # rate of the state per unit extra (compressive) strut force on each gear
     ac = gen._ac
     th = sp.pitch
-        p = []
+    p = []
     for gear, idx in ((gen.mlg, 5), (gen.nlg, 7)):
         r = (gear.attach_x - ac[AC_XG]) * math.cos(th) + ac[AC_YG] * math.sin(th)
         vec = np.zeros(N_STATE)
@@ -220,7 +244,7 @@ def _modes(lm: LinearModel, c_m: float, c_n: float) -> list[Mode]:
     a, c = lm.matrices(c_m, c_n)
     lam, vr = np.linalg.eig(a)
     vl = np.linalg.inv(vr)                   # rows: left eigenvectors normalised to vr
-    b_in = lm.b[:, 0] + 0.0                  # MLG displacement input (tire stiffness path)
+    b_in = lm.b[:, 0]                        # MLG displacement input (tire stiffness path)
     modes = []
     seen = set()
     for i in np.argsort(np.abs(lam)):
@@ -242,12 +266,12 @@ def _modes(lm: LinearModel, c_m: float, c_n: float) -> list[Mode]:
 
 
 def first_resonance(aircraft=None, rig=None, *, speed: float = DEFAULT_SPEED, x0: float = 0.006,
-                    nose_input: bool = True, model: LinearModel | None = None) -> Resonance:
+                    nose: str = "delayed", model: LinearModel | None = None) -> Resonance:
     """The leg's first resonance from the linearised model (eigenvalues), damping at amplitude X0 [m]."""
     lm = model or linearise(aircraft, rig, speed)
     f = 2.2
     for _ in range(50):
-        c_m, c_n, v = lm.consistent_damping(f, x0, nose_input)
+        c_m, c_n, v = lm.consistent_damping(f, x0, nose)
         modes = _modes(lm, c_m, c_n)
         leg = max((m for m in modes if m.frequency_hz < 10.0), key=lambda m: m.mlg_force_peak)
         if abs(leg.frequency_hz - f) < 1e-10 * f:
@@ -259,13 +283,14 @@ def first_resonance(aircraft=None, rig=None, *, speed: float = DEFAULT_SPEED, x0
 
 
 def required_force(frequencies, x0: float, *, aircraft=None, rig=None, speed: float = DEFAULT_SPEED,
-                   nose_input: bool = True, model: LinearModel | None = None) -> np.ndarray:
-    """Linear (describing-function) amplitude [N] of the dynamic MLG leg force for X0 [m] at each f [Hz]."""
+                   nose: str = "delayed", model: LinearModel | None = None) -> np.ndarray:
+    """Linear (describing-function) amplitude [N] of the dynamic MLG leg force for X0 [m] at each f [Hz]
+    (nose: see LinearModel.response)."""
     lm = model or linearise(aircraft, rig, speed)
     out = np.empty(len(frequencies))
     for i, f in enumerate(frequencies):
-        c_m, c_n, _ = lm.consistent_damping(float(f), x0, nose_input)
-        out[i] = lm.response(float(f), x0, c_m, c_n, nose_input)[0]
+        c_m, c_n, _ = lm.consistent_damping(float(f), x0, nose)
+        out[i] = lm.response(float(f), x0, c_m, c_n, nose)[0]
     return out
 
 
@@ -309,8 +334,9 @@ def simulate_sine(x0: float, frequency: float, *, aircraft=None, rig=None, speed
     basis = np.column_stack([np.cos(w * t), np.sin(w * t), np.ones_like(t)])
     coef, *_ = np.linalg.lstsq(basis, f, rcond=None)
     return {
-        "x0_m": float(x0), "frequency_hz": float(frequency), "wavelength_m": float(wavelength), "speed_mps": float(speed),
-        "first_harmonic_n": float(math.hypot(coef[0], coef[1])), "half_peak_to_peak_n": float(0.5 * (f.max() - f.min())),
+        "x0_m": float(x0), "frequency_hz": float(frequency), "wavelength_m": float(wavelength),
+        "speed_mps": float(speed), "first_harmonic_n": float(math.hypot(coef[0], coef[1])),
+        "half_peak_to_peak_n": float(0.5 * (f.max() - f.min())),
         "mean_n": float(coef[2]), "static_n": float(static), "max_n": float(f.max()), "min_n": float(f.min()),
         "max_stroke_m": float(s.max()), "min_stroke_m": float(s.min()),
     }
@@ -318,8 +344,17 @@ def simulate_sine(x0: float, frequency: float, *, aircraft=None, rig=None, speed
 
 def gear_response(aircraft=None, rig=None, *, speed: float = DEFAULT_SPEED, amplitudes=DEFAULT_AMPLITUDES,
                   f_min: float = 0.2, f_max: float = 10.0, n_points: int = 197, checks=DEFAULT_CHECKS,
-                  nonlinear: bool = True) -> dict:
-    """Content of gear_response.json: first resonance, required-force curves, nonlinear check points."""
+                  nonlinear: bool = True, envelope: bool = True) -> dict:
+    """Content of gear_response.json.
+
+    - ``curves``: required force per main leg at the reference ``speed`` (its lift and static point),
+      the NLG input delayed by wheelbase / speed (the physical case; interference with the pitch mode
+      makes dips where the NLG is out of phase);
+    - ``envelope_curves`` (``envelope``): the requirement "at any speed": no lift (the whole weight on
+      the gear, v -> 0) and the worst NLG phase (the envelope over all pitches L0);
+    - ``nonlinear_points``: generator time simulations at ``checks`` = ((X0 [m], f [Hz]), ...) at the
+      reference speed, first harmonic and half peak-to-peak of F_MLG, with the linear value beside.
+    """
     from ..params import load_rig
     from .aircraft import load_aircraft
 
@@ -328,11 +363,16 @@ def gear_response(aircraft=None, rig=None, *, speed: float = DEFAULT_SPEED, ampl
     gen = ForceCommandGenerator(aircraft, rig)
     lm = linearise(speed=speed, generator=gen)
     res = first_resonance(model=lm, x0=0.006)
+    lm0 = linearise(speed=NO_LIFT_SPEED, generator=gen)
+    no_lift = first_resonance(model=lm0, x0=0.006)
     freqs = np.linspace(f_min, f_max, n_points)
-    curves = []
-    for x0 in amplitudes:
-        amp = required_force(freqs, x0, model=lm)
-        curves.append({"x0_m": float(x0), "force_amplitude_n": [float(a) for a in amp]})
+    curves = [{"x0_m": float(x0), "force_amplitude_n": [float(a) for a in required_force(freqs, x0, model=lm)]}
+              for x0 in amplitudes]
+    env = []
+    if envelope:
+        env = [{"x0_m": float(x0),
+                "force_amplitude_n": [float(a) for a in required_force(freqs, x0, model=lm0, nose="worst")]}
+               for x0 in amplitudes]
     points = []
     if nonlinear:
         sim_gen = ForceCommandGenerator(aircraft, rig, period=1e-3)
@@ -352,20 +392,26 @@ def gear_response(aircraft=None, rig=None, *, speed: float = DEFAULT_SPEED, ampl
         "first_resonance_hz": res.frequency_hz,
         "first_resonance_damping_ratio": res.damping_ratio,
         "first_resonance_x0_m": res.x0,
+        "first_resonance_no_lift_hz": no_lift.frequency_hz,
+        "no_lift_speed_mps": NO_LIFT_SPEED,
         "equivalent_damping_n_s_per_m": {"mlg": res.equivalent_damping[0], "nlg": res.equivalent_damping[1]},
         "modes": [{"frequency_hz": m.frequency_hz, "damping_ratio": m.damping_ratio, "label": m.label}
                   for m in res.modes],
         "frequency_hz": [float(f) for f in freqs],
         "curves": curves,
+        "envelope_curves": env,
         "nonlinear_points": points,
         "method": "describing-function linearisation about the static point (gas spring slope, tire, "
-                  "orifice + friction equivalent damping at the response amplitude); NLG input delayed by "
-                  "wheelbase / speed; nonlinear points: generator time simulation, first harmonic of F_MLG",
+                  "orifice + friction equivalent damping at the response amplitude); curves: NLG input "
+                  "delayed by wheelbase / speed at the reference speed; envelope_curves: no lift, worst NLG "
+                  "phase; nonlinear points: generator time simulation, first harmonic of F_MLG",
     }
 
 
 def write_gear_response(out_dir, aircraft=None, rig=None, **kwargs) -> dict:
-    """Write gear_response.json, gear_response.csv and gear_response.png into out_dir; return their paths."""
+    """Write gear_response.json, gear_response.csv and gear_response.png into out_dir; return their paths.
+
+    CSV columns: frequency_hz, force_x0_<X0>mm_n (reference speed) and envelope_x0_<X0>mm_n [N]."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -377,22 +423,28 @@ def write_gear_response(out_dir, aircraft=None, rig=None, **kwargs) -> dict:
     paths = {"json": out / "gear_response.json", "csv": out / "gear_response.csv", "png": out / "gear_response.png"}
     paths["json"].write_text(json.dumps(doc, indent=2) + "\n")
     freqs = doc["frequency_hz"]
-    header = ["frequency_hz"] + [f"force_x0_{c['x0_m'] * 1000:g}mm_n" for c in doc["curves"]]
-    lines = [",".join(header)]
+    cols = [(f"force_x0_{c['x0_m'] * 1000:g}mm_n", c) for c in doc["curves"]]
+    cols += [(f"envelope_x0_{c['x0_m'] * 1000:g}mm_n", c) for c in doc["envelope_curves"]]
+    lines = [",".join(["frequency_hz"] + [name for name, _ in cols])]
     for i, f in enumerate(freqs):
-        lines.append(",".join([repr(f)] + [repr(c["force_amplitude_n"][i]) for c in doc["curves"]]))
+        lines.append(",".join([repr(f)] + [repr(c["force_amplitude_n"][i]) for _, c in cols]))
     paths["csv"].write_text("\n".join(lines) + "\n")
-    fig, ax = plt.subplots(figsize=(8, 5), constrained_layout=True)
-    for c in doc["curves"]:
-        line, = ax.plot(freqs, np.asarray(c["force_amplitude_n"]) / 1000, label=f"X0 = {c['x0_m'] * 1000:g} mm")
+    fig, ax = plt.subplots(figsize=(9, 5.5), constrained_layout=True)
+    for k, c in enumerate(doc["curves"]):
+        color = f"C{k}"
+        ax.plot(freqs, np.asarray(c["force_amplitude_n"]) / 1000, color=color, label=f"X0 = {c['x0_m'] * 1000:g} mm")
         for p in doc["nonlinear_points"]:
             if abs(p["x0_m"] - c["x0_m"]) < 1e-12:
-                ax.plot(p["frequency_hz"], p["first_harmonic_n"] / 1000, "o", color=line.get_color())
-    ax.axvline(doc["first_resonance_hz"], color="k", ls=":", lw=1, label=f"leg resonance {doc['first_resonance_hz']:.2f} Hz")
+                ax.plot(p["frequency_hz"], p["first_harmonic_n"] / 1000, "o", color=color)
+        for e in doc["envelope_curves"]:
+            if abs(e["x0_m"] - c["x0_m"]) < 1e-12:
+                ax.plot(freqs, np.asarray(e["force_amplitude_n"]) / 1000, color=color, ls="--", lw=0.9)
+    ax.axvline(doc["first_resonance_hz"], color="k", ls=":", lw=1,
+               label=f"leg resonance {doc['first_resonance_hz']:.2f} Hz")
     ax.set_xlabel("frequency f = v / L0 [Hz]")
     ax.set_ylabel("required dynamic MLG leg force amplitude [kN]")
-    ax.set_title(f"Required force per main leg ({doc['aircraft']}, v = {doc['reference_speed_mps']:g} m/s); "
-                 "lines: linear, dots: nonlinear")
+    ax.set_title(f"Required force per main leg ({doc['aircraft']}): solid v = {doc['reference_speed_mps']:g} m/s, "
+                 "dots nonlinear, dashed envelope (no lift, worst nose phase)", fontsize=9)
     ax.set_xlim(freqs[0], freqs[-1])
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)

@@ -3,7 +3,7 @@
     drum tip speed v ──► aircraft position s = s0 + integral v dt ──► runway x_rw(s), x_rw(s + H_NLG)
                                                                             │
         aircraft 2-D (aircraft.py, eq. 2-3) ◄── F_MLG (x2), F_NLG ◄── virtual gears (landing_gear.py)
-                     z_G, theta, L, L_T, D, T ──────────────────────────────►  │
+                     z_G, theta, L, L_T, D, T ──────────────────────────►  │
                                                                                ▼
                                              F_cmd = F_MLG: the force the airframe puts on ONE main leg
 
@@ -28,12 +28,19 @@ Discrete block (DESIGN §2 rule 3): ``period`` (default the rig's controller per
 over them) and returns the held command. Runway elements with a ``start_time`` are placed when it comes:
 their start is the position of the leading (nose) gear at that time.
 
+Braking load transfer: the speed is imposed, so the runway reacts the horizontal forces at the MLG
+(aircraft.py, R_x); with ``braking_load_transfer`` (default) R_x includes m dv/dt from the speed input,
+which moves load from the main legs to the nose leg when the drum decelerates (eq. 2 as printed has
+a_x = 0).
+
 Initial conditions (``reset``):
 - touchdown (default): airframe descending at ``sink_speed`` [m/s] with pitch ``pitch`` [rad], struts
   extended on their top-out stops (holding the unsprung weight), at the height where the lowest tyre
   just touches the runway; gears moving with the airframe (no spin-up: the rig's real wheel spins up on
   the drum);
 - ``static=True``: the static equilibrium at speed ``speed`` (rolling on the runway).
+Until the tyres touch, F_cmd = -m_u g: the extended strut holds the wheel up (tension); the tyre contact
+force is ``mlg_tire_force``.
 
 ``static_leg_loads(v)`` / ``static_equilibrium(...)``: eq. 2 at rest, i.e. the loads that balance weight,
 lift, tail lift, drag, thrust and the pitching moments at speed v, with the strokes, tyre deflections
@@ -50,11 +57,7 @@ from numba import njit
 
 from .aircraft import (
     AC_G,
-    AC_H_D,
-    AC_H_L,
-    AC_H_LT,
-    AC_H_NLG,
-    AC_H_T,
+    AC_MASS,
     AC_N_MLG,
     AC_XG,
     AC_YG,
@@ -64,6 +67,7 @@ from .aircraft import (
     aircraft_array,
     airframe_accelerations,
     attachment_motion,
+    pitching_moment,
 )
 from .landing_gear import GR_MASS, GR_X, GearParams, gear_force, main_gear, nose_gear, static_stroke
 from .runway import Flat
@@ -87,10 +91,11 @@ N_STATE = 8
 
 
 @njit(cache=True)
-def model_derivatives(y, v, xm, xmd, xn, xnd, ac, tab, sa_m, gp_m, sa_n, gp_n, dy, out):
+def model_derivatives(y, v, a_x, xm, xmd, xn, xnd, ac, tab, sa_m, gp_m, sa_n, gp_n, dy, out):
     """dy = f(y) of the aircraft + virtual gears; out[O_*] = forces and strokes at y.
 
-    v speed [m/s]; xm, xmd runway elevation [m] and its time rate [m/s] under the MLG; xn, xnd under the NLG.
+    v speed [m/s], a_x = dv/dt [m/s^2]; xm, xmd runway elevation [m] and its time rate [m/s] under the MLG;
+    xn, xnd under the NLG.
     """
     z, zd, th, thd = y[0], y[1], y[2], y[3]
     lift, tail_lift, drag, thrust = aero_kernel(v, th, ac, tab)
@@ -102,7 +107,7 @@ def model_derivatives(y, v, xm, xmd, xn, xnd, ac, tab, sa_m, gp_m, sa_n, gp_n, d
     snd = y[7] - dznd
     fm, ftm, fgm, fhm, ffm, fsm = gear_force(sm, smd, xm - y[4], xmd - y[5], sa_m, gp_m)
     fn, ftn, fgn, fhn, ffn, fsn = gear_force(sn, snd, xn - y[6], xnd - y[7], sa_n, gp_n)
-    zdd, thdd = airframe_accelerations(th, lift, tail_lift, drag, thrust, fm, rm, fn, rn, ac)
+    zdd, thdd = airframe_accelerations(th, lift, tail_lift, drag, thrust, fm, rm, fn, rn, a_x, ac)
     g = ac[AC_G]
     dy[0] = zd
     dy[1] = zdd
@@ -131,8 +136,9 @@ def model_derivatives(y, v, xm, xmd, xn, xnd, ac, tab, sa_m, gp_m, sa_n, gp_n, d
 
 
 @njit(cache=True)
-def integrate(y, n, h, v, rw, ac, tab, sa_m, gp_m, sa_n, gp_n, out):
-    """Advance y in place by n RK4 substeps of h [s] at speed v; rw (4, 2n+1): runway x_m, x_m', x_n, x_n'
+def integrate(y, n, h, v, a_x, rw, ac, tab, sa_m, gp_m, sa_n, gp_n, out):
+    """Advance y in place by n RK4 substeps of h [s] at speed v, acceleration a_x; rw (4, 2n+1): runway x_m,
+    x_m', x_n, x_n'
     at the substep starts, midpoints and ends (column 2i, 2i+1, 2i+2). out = outputs at the final state."""
     k1 = np.empty(N_STATE)
     k2 = np.empty(N_STATE)
@@ -141,23 +147,23 @@ def integrate(y, n, h, v, rw, ac, tab, sa_m, gp_m, sa_n, gp_n, out):
     yt = np.empty(N_STATE)
     for i in range(n):
         j = 2 * i
-        model_derivatives(y, v, rw[0, j], rw[1, j], rw[2, j], rw[3, j], ac, tab, sa_m, gp_m, sa_n, gp_n, k1, out)
+        model_derivatives(y, v, a_x, rw[0, j], rw[1, j], rw[2, j], rw[3, j], ac, tab, sa_m, gp_m, sa_n, gp_n, k1, out)
         for q in range(N_STATE):
             yt[q] = y[q] + 0.5 * h * k1[q]
-        model_derivatives(yt, v, rw[0, j + 1], rw[1, j + 1], rw[2, j + 1], rw[3, j + 1], ac, tab, sa_m, gp_m,
+        model_derivatives(yt, v, a_x, rw[0, j + 1], rw[1, j + 1], rw[2, j + 1], rw[3, j + 1], ac, tab, sa_m, gp_m,
                           sa_n, gp_n, k2, out)
         for q in range(N_STATE):
             yt[q] = y[q] + 0.5 * h * k2[q]
-        model_derivatives(yt, v, rw[0, j + 1], rw[1, j + 1], rw[2, j + 1], rw[3, j + 1], ac, tab, sa_m, gp_m,
+        model_derivatives(yt, v, a_x, rw[0, j + 1], rw[1, j + 1], rw[2, j + 1], rw[3, j + 1], ac, tab, sa_m, gp_m,
                           sa_n, gp_n, k3, out)
         for q in range(N_STATE):
             yt[q] = y[q] + h * k3[q]
-        model_derivatives(yt, v, rw[0, j + 2], rw[1, j + 2], rw[2, j + 2], rw[3, j + 2], ac, tab, sa_m, gp_m,
+        model_derivatives(yt, v, a_x, rw[0, j + 2], rw[1, j + 2], rw[2, j + 2], rw[3, j + 2], ac, tab, sa_m, gp_m,
                           sa_n, gp_n, k4, out)
         for q in range(N_STATE):
             y[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
     m = 2 * n
-    model_derivatives(y, v, rw[0, m], rw[1, m], rw[2, m], rw[3, m], ac, tab, sa_m, gp_m, sa_n, gp_n, k1, out)
+    model_derivatives(y, v, a_x, rw[0, m], rw[1, m], rw[2, m], rw[3, m], ac, tab, sa_m, gp_m, sa_n, gp_n, k1, out)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -183,22 +189,17 @@ class StaticPoint:
     state: tuple            # the 8 model states
 
 
-def _aero_moment_about_cg(ac_arr, lift, tail_lift, drag, thrust):
-    return (lift * (ac_arr[AC_H_L] - ac_arr[AC_XG]) + tail_lift * (ac_arr[AC_H_LT] - ac_arr[AC_XG])
-            - thrust * (ac_arr[AC_H_T] - ac_arr[AC_YG]) + drag * (ac_arr[AC_H_D] - ac_arr[AC_YG]))
-
-
 def static_equilibrium(ac_arr: np.ndarray, tab: np.ndarray, mlg: GearParams, nlg: GearParams, speed: float,
-                       x_rw_mlg: float = 0.0, x_rw_nlg: float = 0.0) -> StaticPoint:
-    """Static equilibrium of the aircraft on its gears at speed v, runway elevations under the gears given.
+                       x_rw_mlg: float = 0.0, x_rw_nlg: float = 0.0, a_x: float = 0.0) -> StaticPoint:
+    """Static equilibrium of the aircraft on its gears at speed v (and steady longitudinal acceleration
+    a_x [m/s^2], 0 = eq. 2 at rest), runway elevations under the gears given.
 
     Raises ValueError when a gear would be unloaded (nose lift-off, or lift above the weight).
     """
     g = ac_arr[AC_G]
-    m = ac_arr[0]
-    w = m * g
+    w = ac_arr[AC_MASS] * g
     n = ac_arr[AC_N_MLG]
-    xg, yg, hn = ac_arr[AC_XG], ac_arr[AC_YG], ac_arr[AC_H_NLG]
+    xg, yg = ac_arr[AC_XG], ac_arr[AC_YG]
     th = 0.0
     for _ in range(200):
         lift, tail_lift, drag, thrust = aero_kernel(speed, th, ac_arr, tab)
@@ -206,7 +207,7 @@ def static_equilibrium(ac_arr: np.ndarray, tab: np.ndarray, mlg: GearParams, nlg
         rm = (mlg.attach_x - xg) * c + yg * s
         rn = (nlg.attach_x - xg) * c + yg * s
         fz = w - (lift + tail_lift) * c - (thrust - drag) * s        # n F_m + F_n
-        my = -_aero_moment_about_cg(ac_arr, lift, tail_lift, drag, thrust)  # n F_m r_m + F_n r_n
+        my = -pitching_moment(th, lift, tail_lift, drag, thrust, a_x, ac_arr)  # = n F_m r_m + F_n r_n
         f_n = (my - rm * fz) / (rn - rm)
         f_m = (fz - f_n) / n
         if f_n <= 0.0 or f_m <= 0.0:
@@ -234,7 +235,7 @@ def static_equilibrium(ac_arr: np.ndarray, tab: np.ndarray, mlg: GearParams, nlg
     rm = (mlg.attach_x - xg) * c + yg * s
     rn = (nlg.attach_x - xg) * c + yg * s
     fz = w - (lift + tail_lift) * c - (thrust - drag) * s
-    my = -_aero_moment_about_cg(ac_arr, lift, tail_lift, drag, thrust)
+    my = -pitching_moment(th, lift, tail_lift, drag, thrust, a_x, ac_arr)
     f_n = (my - rm * fz) / (rn - rm)
     f_m = (fz - f_n) / n
     state = (z, 0.0, th, 0.0, u_m, 0.0, u_n, 0.0)
@@ -248,9 +249,9 @@ def static_equilibrium(ac_arr: np.ndarray, tab: np.ndarray, mlg: GearParams, nlg
 #: signals offered for recording: name -> SI unit
 SIGNALS: dict[str, str] = {
     "force_cmd_aircraft": "N", "aircraft_speed": "m/s", "aircraft_z": "m", "aircraft_vertical_speed": "m/s",
-    "aircraft_pitch": "rad", "lift": "N", "tail_lift": "N", "drag": "N", "thrust": "N", "x_rw": "m",
-    "x_rw_nlg": "m", "runway_position": "m", "f_mlg": "N", "f_nlg": "N", "mlg_stroke": "m", "nlg_stroke": "m",
-    "mlg_tire_force": "N", "nlg_tire_force": "N",
+    "aircraft_pitch": "rad", "longitudinal_acceleration": "m/s^2", "lift": "N", "tail_lift": "N", "drag": "N",
+    "thrust": "N", "x_rw": "m", "x_rw_nlg": "m", "runway_position": "m", "f_mlg": "N", "f_nlg": "N",
+    "mlg_stroke": "m", "nlg_stroke": "m", "mlg_tire_force": "N", "nlg_tire_force": "N",
 }
 
 
@@ -262,9 +263,14 @@ class ForceCommandGenerator:
     runway    a runway profile (runway.py), default flat
     period    block period [s], default rig.simulation.controller_period (1 ms)
     substep   internal RK4 step [s] (period must be an integer multiple), default 0.1 ms
+    braking_load_transfer  include the imposed deceleration m dv/dt in the runway reaction R_x
+              (aircraft.py): the nose-down load transfer when braking. dv/dt is the backward difference of
+              the speed input over one period, smoothed by a first-order lag of ``accel_time_constant``
+              [s] (default 50 ms). False: eq. 2 as printed (a_x = 0).
     """
 
-    def __init__(self, aircraft: Aircraft, rig, runway=None, period: float | None = None, substep: float = 1e-4):
+    def __init__(self, aircraft: Aircraft, rig, runway=None, period: float | None = None, substep: float = 1e-4,
+                 braking_load_transfer: bool = True, accel_time_constant: float = 0.05):
         self.aircraft = aircraft
         self.rig = rig
         self.period = float(rig.simulation.controller_period if period is None else period)
@@ -289,6 +295,10 @@ class ForceCommandGenerator:
         self._sa_n = self.nlg.strut.as_array()
         self._gp_n = self.nlg.as_array()
         self.wheelbase = aircraft.geometry.wheelbase
+        self.braking_load_transfer = bool(braking_load_transfer)
+        if not accel_time_constant >= 0:
+            raise ValueError(f"accel_time_constant must be >= 0, got {accel_time_constant!r}")
+        self._alpha = 1.0 if accel_time_constant == 0 else -math.expm1(-self.period / accel_time_constant)
         self.runway_profile = runway if runway is not None else Flat()
         self._tau = 0.5 * self.substep * np.arange(2 * self.n_sub + 1)
         self._tau2 = np.empty(2 * self._tau.size)           # offsets of the RK4 stage positions (MLG, NLG)
@@ -324,6 +334,8 @@ class ForceCommandGenerator:
         self._ticks = 0
         self._s = float(position)
         self._v = float(speed)
+        self._a = 0.0
+        self._fresh = True                     # no acceleration from the jump to the first speed input
         self.runway = self.runway.resolve(self._t0, self._s + self.wheelbase)
         g = self.gravity
         if static:
@@ -340,9 +352,13 @@ class ForceCommandGenerator:
             xg, yg = self._ac[AC_XG], self._ac[AC_YG]
             geo_m = (self.mlg.attach_x - xg) * math.sin(th) + yg * (1.0 - math.cos(th))
             geo_n = (self.nlg.attach_x - xg) * math.sin(th) + yg * (1.0 - math.cos(th))
-            z = min(xm - s_top_m - geo_m, xn - s_top_n - geo_n)
+            # highest tyre touching: every axle at or above the runway, the lowest one exactly on it
+            z_m, z_n = xm - s_top_m - geo_m, xn - s_top_n - geo_n
+            z = max(z_m, z_n)
+            u_m = xm if z_m >= z_n else z + geo_m + s_top_m
+            u_n = xn if z_n > z_m else z + geo_n + s_top_n
             w = -float(sink_speed)
-            self._y[:] = (z, w, th, 0.0, z + geo_m + s_top_m, w, z + geo_n + s_top_n, w)
+            self._y[:] = (z, w, th, 0.0, u_m, w, u_n, w)
         self._refresh_outputs()
 
     def _refresh_outputs(self) -> None:
@@ -353,10 +369,14 @@ class ForceCommandGenerator:
         rw[1, 0] = self.runway.slope(s) * v
         rw[2, 0] = self.runway.elevation(s + self.wheelbase)
         rw[3, 0] = self.runway.slope(s + self.wheelbase) * v
-        integrate(self._y, 0, self.substep, v, rw, self._ac, self._tab, self._sa_m, self._gp_m, self._sa_n,
+        integrate(self._y, 0, self.substep, v, self._a, rw, self._ac, self._tab, self._sa_m, self._gp_m, self._sa_n,
                   self._gp_n, self._out)
 
     def _advance(self, v: float) -> None:
+        if self._fresh:
+            self._fresh = False
+        elif self.braking_load_transfer:
+            self._a += self._alpha * ((v - self._v) / self.period - self._a)
         m = self._tau.size
         if v != self._tau_v:
             np.multiply(self._tau, v, out=self._tau2[:m])
@@ -380,7 +400,7 @@ class ForceCommandGenerator:
         rw[2] = x[m:]
         np.multiply(d[:m], v, out=rw[1])
         np.multiply(d[m:], v, out=rw[3])
-        integrate(self._y, self.n_sub, self.substep, v, rw, self._ac, self._tab, self._sa_m, self._gp_m,
+        integrate(self._y, self.n_sub, self.substep, v, self._a, rw, self._ac, self._tab, self._sa_m, self._gp_m,
                   self._sa_n, self._gp_n, self._out)
         self._s = s0 + v * self.period
         self._v = v
@@ -473,6 +493,11 @@ class ForceCommandGenerator:
         return self._v
 
     @property
+    def longitudinal_acceleration(self) -> float:
+        """dv/dt [m/s^2] used for the braking load transfer (smoothed; 0 when disabled)."""
+        return self._a
+
+    @property
     def aircraft_z(self) -> float:
         """CG vertical displacement from the reference [m] (up > 0)."""
         return float(self._y[0])
@@ -504,6 +529,7 @@ class ForceCommandGenerator:
         return {
             "force_cmd_aircraft": self.f_cmd, "aircraft_speed": self.aircraft_speed, "aircraft_z": self.aircraft_z,
             "aircraft_vertical_speed": self.aircraft_vertical_speed, "aircraft_pitch": self.aircraft_pitch,
+            "longitudinal_acceleration": self.longitudinal_acceleration,
             "lift": self.lift, "tail_lift": self.tail_lift, "drag": self.drag, "thrust": self.thrust,
             "x_rw": self.x_rw, "x_rw_nlg": self.x_rw_nlg, "runway_position": self.runway_position,
             "f_mlg": self.f_mlg, "f_nlg": self.f_nlg, "mlg_stroke": self.mlg_stroke, "nlg_stroke": self.nlg_stroke,

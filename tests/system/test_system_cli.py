@@ -40,9 +40,12 @@ def test_run_writes_complete_outputs(tmp_path, capsys):
                                                      "summary.json"]
     table = pq.read_table(out / "signals.parquet")
     assert table.column_names[: len(STABLE)] == STABLE
-    assert set(table.column_names) == set(SIGNALS)
+    assert set(SIGNALS) <= set(table.column_names)          # plus the actuators' own signals
     for field in table.schema:
-        assert field.metadata[b"unit"].decode() == SIGNALS[field.name]
+        unit = field.metadata[b"unit"].decode()
+        assert unit == SIGNALS.get(field.name, unit) and unit
+    for name in ("p1", "p2", "valve_cmd", "ema1_iq", "clamp_force"):   # EHSA and E-brake signals
+        assert name in table.column_names
     assert table.column("time").to_numpy()[-1] == pytest.approx(1.5)
     summary = json.loads((out / "summary.json").read_text())
     for key in ("sim_time_s", "wall_time_s", "realtime_factor", "params_sha256", "versions"):

@@ -46,22 +46,23 @@ def test_descent_follows_the_position_ramp(landing_run):
 
 
 def test_loaded_leg_balances_the_static_load(landing_run):
-    """At the end of loading the tire carries the HLA force plus the weight of the moving assembly (the
-    HLA force acts on the rod, so the rod's weight counts too); the shock absorber sits where its gas
-    spring, within the seal-friction band, carries the HLA force and the sprung weight."""
+    """Over the last 0.5 s of loading the tire carries the load-cell force (HLA on the platform) plus the
+    weight of platform, leg and unsprung mass, within the Coulomb band of the guides; the shock absorber sits where its gas spring, within the
+    seal-friction band, carries the load-cell force and the weight of platform and leg."""
     twin, result, _ = landing_run
     s, ev = result.signals, result.events
-    i = int(np.searchsorted(s["time"], ev["braking"] - 0.05))
+    sel = (s["time"] > ev["braking"] - 0.5) & (s["time"] < ev["braking"])
     rig = twin.rig
-    moving = rig.hla.rod_mass + rig.platform.mass + rig.leg.mass + rig.shock_absorber.axle_mass + rig.wheel.mass
-    assert s["tire_force"][i] == pytest.approx(s["force_hla"][i] + moving * G, rel=2e-3)
-    strut_load = s["force_hla"][i] + (rig.hla.rod_mass + rig.platform.mass + rig.leg.mass) * G
+    below = rig.platform.mass + rig.leg.mass + rig.shock_absorber.axle_mass + rig.wheel.mass
+    lc = s["load_cell_force"][sel].mean()
+    assert abs(s["tire_force"][sel].mean() - (lc + below * G)) <= rig.platform.guide_friction + 1e-3 * lc
+    strut_load = lc + (rig.platform.mass + rig.leg.mass) * G
     sa = shock_absorber_params(rig)
-    s_static = stroke_at_static_load(sa, strut_load)
     seal = rig.shock_absorber.seal_friction_coefficient * strut_load
     s_lo, s_hi = stroke_at_static_load(sa, strut_load - seal), stroke_at_static_load(sa, strut_load + seal)
-    assert s_lo - 1e-4 <= s["shock_stroke"][i] <= s_hi + 1e-4
-    assert abs(s["shock_stroke"][i] - s_static) < 0.01
+    stroke = s["shock_stroke"][sel].mean()
+    assert s_lo - 1e-4 <= stroke <= s_hi + 1e-4
+    assert abs(stroke - stroke_at_static_load(sa, strut_load)) < 0.01
 
 
 def test_braking_decelerates_the_drum_as_the_tire_force_says(landing_run):
@@ -85,7 +86,7 @@ def test_leg_spring_mass_frequency_on_the_tire():
     the unsprung mass (axle, wheel) on the tire. Friction and damping switched off; the measured
     spectral peak of the platform motion matches the 2-DOF eigenfrequency within 1.5 %."""
     sets = {"shock_absorber.seal_friction_coefficient": 0, "shock_absorber.bearing_friction_coefficient": 0,
-            "platform.guide_friction": 0, "platform.guide_damping": 0, "tire.damping": 0,
+            "platform.guide_friction": 0, "platform.guide_damping": 0, "tire.damping": 0, "hla.model": "ideal",
             "scenario.duration": 12.0}
     # the step to 20 kN at touchdown + 0.1 s excites the leg; 11 s of free vibration follow
     inputs2 = resolve_inputs("sine-5kN-2Hz", {**sets, "scenario.force_command": [

@@ -109,4 +109,4 @@ def test_diff_lists_differences_with_units(capsys):
     out = capsys.readouterr().out
     assert "inertia_disks.count" in out and "tire.stiffness" not in out
     assert main(["diff", "baseline", "lagged-hla"]) == 0
-    assert "hla.lag_time_constant" in capsys.readouterr().out
+    assert "hla.ideal_lag_time_constant" in capsys.readouterr().out

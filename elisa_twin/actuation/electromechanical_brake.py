@@ -1,0 +1,83 @@
+"""The E-brake: four EMAs in parallel on one disk brake (§2.5, Fig. 9, eq. 11-14), behind the brake
+interface of the loop.
+
+Brake control unit, every controller period: the torque demand (already modulated by the anti-skid)
+becomes a clamp-force command F_cmd = T_cmd / (f_eb r_eff N_faces), shared equally by the four EMAs;
+each EMA closes its own force loop on its load cell around its current loop (actuators/ema/ema.py).
+
+Every base step (skipped, exactly, while the brake has never been commanded): the four EMAs and the translating disks advance in compiled RK4 substeps
+(`actuators.ema.brake_step`); the clamp force F_n gives the braking torque of eq. 14 with sliding
+and adhering friction (`brake_torque_hold`: the stopped wheel is held exactly while the rest of the
+wheel's torque T_other — tire traction, rolling resistance, bearing drag — stays below the adhering
+capacity). The returned torque acts on the wheel hinge (< 0 brakes a wheel rolling forward).
+
+How the paper's eq. 14 and 13 are read is in actuators/ema/brake_stack.py and gearbox.py; the
+parameters not exposed in the rig file are the actuators/ema baselines (their sources are there).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from actuators.ema import BRK_N_OUT, BRK_O_FN, BRK_O_FORCE, BRK_O_IQ, BRK_O_SPEED, BrakeParams, EBrake
+from actuators.ema.brake_stack import brake_torque_hold
+from actuators.ema.ema import EMA_S_TICK
+
+from ..params import Rig
+
+N_EMA = 4
+
+
+def brake_params(rig: Rig) -> BrakeParams:
+    b = rig.brake
+    base = BrakeParams.baseline(switching=b.inverter == "switching", gap=b.pad_gap)
+    stack = replace(base.stack, f_eb=b.sliding_friction, f_eb_star=b.adhering_friction, r_eff=b.friction_radius,
+                    n_faces=float(b.friction_faces))
+    return replace(base, stack=stack)
+
+
+class ElectromechanicalBrake:
+    SIGNALS = {**{f"ema{i}_iq": "A" for i in range(1, 5)}, **{f"ema{i}_force": "N" for i in range(1, 5)},
+               **{f"ema{i}_speed": "rad/s" for i in range(1, 5)}, "clamp_force": "N", "clamp_cmd": "N"}
+
+    def __init__(self, rig: Rig):
+        self.brake = EBrake(brake_params(rig))
+        self.n_sub = rig.brake.substeps
+        self.brake.check_rates(rig.simulation.timestep, self.n_sub)
+        self.torque_per_clamp = rig.brake.torque_per_clamp_force
+        self.inertia_over_dt = rig.wheel.inertia / rig.simulation.timestep
+        self.p_stack = self.brake.p_stack
+        self.out = np.zeros(BRK_N_OUT)
+        self.reset()
+
+    def reset(self) -> None:
+        self.ema_states, self.stack_state = self.brake.initial_state()
+        self.f_cmds = self.brake.force_commands(0.0)
+        self.clamp_cmd = 0.0
+        self.torque = 0.0
+        self.out[:] = 0.0
+        self._idle = True     # never commanded since reset: the rest state is an exact fixed point
+
+    def control(self, t: float, brake_cmd: float, meas) -> None:
+        self.clamp_cmd = max(brake_cmd, 0.0) / self.torque_per_clamp
+        self.f_cmds = self.brake.force_commands(self.clamp_cmd)
+
+    def step(self, dt: float, meas) -> float:
+        if self._idle:
+            if self.clamp_cmd == 0.0:
+                # EMAs at rest with no command stay exactly at rest; only the controllers' substep
+                # counter moves, so skipping the integration is exact (and saves ~0.1 ms per step)
+                self.ema_states[:, EMA_S_TICK] += self.n_sub
+                return 0.0
+            self._idle = False
+        out = self.brake.step(self.ema_states, self.stack_state, self.f_cmds, dt, self.n_sub, self.out)
+        self.torque = brake_torque_hold(out[BRK_O_FN], meas.wheel_speed, meas.wheel_other_torque,
+                                        self.inertia_over_dt, self.p_stack)
+        return self.torque
+
+    def signal_values(self) -> tuple[float, ...]:
+        o = self.out
+        return (*o[BRK_O_IQ:BRK_O_IQ + 4], *o[BRK_O_FORCE:BRK_O_FORCE + 4], *o[BRK_O_SPEED:BRK_O_SPEED + 4],
+                o[BRK_O_FN], self.clamp_cmd)
