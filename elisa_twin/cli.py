@@ -7,6 +7,9 @@
     elisa-twin diff RIG_A RIG_B
     elisa-twin sweep SWEEP.toml [--workers N] [--cluster ADDRESS] [--out DIR]
     elisa-twin compare RUN_A RUN_B [--tolerances FILE] [--out DIR]
+    elisa-twin runway iri PROFILE.csv [--json] [--segment M] [--plot FILE.png]
+    elisa-twin analyze margins | closed-loop | gear-response [...]
+    elisa-twin snapshot RECORDING.rrd --at T --out FILE.png
 
 Bad input is reported as one line `error: <file>: key '<key>': <reason>` with exit code 2.
 """
@@ -24,6 +27,13 @@ from .errors import UserError
 def _cmd_run(args) -> int:
     from .run import parse_set, run_scenario
     from .units import to_si
+    if args.rerun_only:
+        from .recording import rebuild_recording
+        path = rebuild_recording(Path(args.rerun_only), camera=args.camera_frames)
+        print(f"wrote {path} (from signals.parquet, no simulation)")
+        return 0
+    if not args.scenario:
+        raise UserError("give a SCENARIO (or --rerun-only RUNDIR)")
     sets = parse_set(args.set or [])
     duration = None
     if args.duration is not None:
@@ -36,8 +46,11 @@ def _cmd_run(args) -> int:
             raise UserError("must be positive", file="--duration")
     name = Path(args.scenario).stem if args.scenario.endswith(".toml") else args.scenario
     out = Path(args.out) if args.out else Path("runs") / name
+    live = None
+    if args.rerun_connect is not None or args.rerun_spawn:
+        live = {"connect": args.rerun_connect or None, "spawn": args.rerun_spawn}
     summary = run_scenario(args.scenario, out, sets=sets, duration=duration, rerun=not args.no_rerun,
-                           progress=not args.quiet)
+                           progress=not args.quiet, camera=args.camera_frames, live=live)
     if not args.quiet:
         keys = ("sim_time_s", "wall_time_s", "realtime_factor", "peak_force_hla_n", "peak_tire_force_n",
                 "force_tracking_rms_n", "stopping_time_s", "stopping_distance_m")
@@ -126,17 +139,58 @@ def _cmd_compare(args) -> int:
     return 0 if report["ok"] else 1
 
 
+def _cmd_runway(args) -> int:
+    if not args.rest or args.rest[0] != "iri":
+        raise UserError("usage: elisa-twin runway iri PROFILE.csv [--json] [--segment M] [--plot FILE.png]")
+    from .command.roughness import main_iri
+    return main_iri(args.rest[1:])
+
+
+def _cmd_analyze(args) -> int:
+    rest = args.rest
+    if rest and rest[0] == "gear-response":
+        p = argparse.ArgumentParser(prog="elisa-twin analyze gear-response")
+        p.add_argument("--rig", default="baseline")
+        p.add_argument("--aircraft", default="small-transport-6t")
+        p.add_argument("--out", default="runs/gear-response")
+        a = p.parse_args(rest[1:])
+        from .command.aircraft import load_aircraft
+        from .command.gear_response import write_gear_response
+        from .params import load_rig
+        paths = write_gear_response(Path(a.out), aircraft=load_aircraft(a.aircraft), rig=load_rig(a.rig))
+        result = json.loads(Path(paths["json"]).read_text()) if isinstance(paths, dict) and "json" in paths else {}
+        print(f"wrote {a.out}/ (gear_response.json, .csv, .png)"
+              + (f"; first resonance {result['first_resonance_hz']:.3f} Hz" if "first_resonance_hz" in result else ""))
+        return 0
+    try:
+        from .analysis.cli import main_analyze
+    except ImportError:
+        raise UserError("usage: elisa-twin analyze gear-response [--rig RIG] [--out DIR]") from None
+    return main_analyze(rest)
+
+
+def _cmd_snapshot(args) -> int:
+    from viz.snapshot import main_snapshot
+    return main_snapshot(args.rest)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="elisa-twin", description="Digital twin of the E-LISA landing-gear iron bird")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a scenario and write its outputs")
-    r.add_argument("scenario", help="shipped scenario name, a scenario .toml, or a run's params.resolved.toml")
+    r.add_argument("scenario", nargs="?", help="shipped scenario name, a scenario .toml, or a run's params.resolved.toml")
     r.add_argument("--out", help="output folder (default runs/<scenario>)")
     r.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a rig key (drum.diameter=\"2.2 m\") or a scenario key (scenario.duration=5)")
     r.add_argument("--duration", help="simulated time, e.g. 5 or \"5 s\" (default: the scenario's)")
     r.add_argument("--no-rerun", action="store_true", help="do not write recording.rrd")
     r.add_argument("--quiet", action="store_true", help="no progress line, no summary print")
+    r.add_argument("--rerun-connect", nargs="?", const="127.0.0.1:9876", metavar="ADDR",
+                   help="stream live to a running rerun viewer (default 127.0.0.1:9876)")
+    r.add_argument("--rerun-spawn", action="store_true", help="start a rerun viewer and stream live to it")
+    r.add_argument("--camera-frames", action="store_true",
+                   help="add MuJoCo off-screen frames of the side camera (10 Hz) to the recording")
+    r.add_argument("--rerun-only", metavar="RUNDIR", help="rebuild RUNDIR/recording.rrd from its signals.parquet")
     r.set_defaults(func=_cmd_run)
     ls = sub.add_parser("list", help="list shipped scenarios and rigs")
     ls.set_defaults(func=_cmd_list)
@@ -160,6 +214,15 @@ def build_parser() -> argparse.ArgumentParser:
     cp.add_argument("--tolerances", help="TOML file of per-signal tolerances")
     cp.add_argument("--out", help="folder for compare.json and overlay plots")
     cp.set_defaults(func=_cmd_compare)
+    rw = sub.add_parser("runway", help="runway tools: `runway iri PROFILE.csv` (International Roughness Index)")
+    rw.add_argument("rest", nargs=argparse.REMAINDER)
+    rw.set_defaults(func=_cmd_runway)
+    an = sub.add_parser("analyze", help="analyses: margins, closed-loop, gear-response")
+    an.add_argument("rest", nargs=argparse.REMAINDER)
+    an.set_defaults(func=_cmd_analyze)
+    sn = sub.add_parser("snapshot", help="render a recording at one instant to a PNG, headless")
+    sn.add_argument("rest", nargs=argparse.REMAINDER)
+    sn.set_defaults(func=_cmd_snapshot)
     b = sub.add_parser("bench", help="real-time factor and step-cost ratio of landing-dry-55")
     b.add_argument("--duration", help="simulated time of the timed run (default: the whole scenario)")
     b.add_argument("--json", action="store_true")

@@ -43,6 +43,7 @@ from .measurements import Measurements
 from .mujoco_rig import MOVING_BODIES, RigAdapter, build_model
 from .params import Rig
 from .scenario import Scenario
+from .command.generator import SIGNALS as GENERATOR_SIGNALS
 from .sequencer import DONE, PHASES, Sequencer
 from .test_article.shock_absorber import ShockAbsorberParams
 from .test_article.surfaces import surface as surface_by_name
@@ -58,7 +59,7 @@ SIGNALS: dict[str, str] = {
     "wheel_tip_speed": "m/s", "effective_radius": "m", "shock_force": "N", "shock_gas_force": "N",
     "shock_hydraulic_force": "N", "shock_friction_force": "N", "shock_stroke_rate": "m/s",
     "drum_motor_torque": "N*m", "wheel_rolling_resistance": "N*m", "drum_rolling_resistance": "N*m",
-    "x_rw": "m", "load_cell_force": "N", "antiskid_cmd": "-",
+    "load_cell_force": "N", "antiskid_cmd": "-",
 }
 #: joint coordinates recorded too (m for slides, rad for hinges): the recording can be rebuilt from them
 JOINT_SIGNALS = {"q_cylinder_mount": "m", "q_rod_slide": "m", "q_platform_slide": "m", "q_leg_mount": "m",
@@ -156,9 +157,26 @@ class Twin:
         self.antiskid = Antiskid(rig.antiskid, surface_by_name(scenario.surface), rig.simulation.controller_period)
         self.drive = DrumDrive(rig.drum_motor)
         self.drive.period = rig.simulation.controller_period
-        self.sequencer = Sequencer(scenario, self.drum_radius)
+        self.generator = self._aircraft_model(rig, scenario)
+        offset = 0.0
+        if self.generator is not None and scenario.aircraft_model.weight_compensation:
+            offset = rig.platform.mass * rig.simulation.gravity
+        self.sequencer = Sequencer(scenario, self.drum_radius, self.generator, offset)
         self.sequencer.period = rig.simulation.controller_period
-        self.signal_units = {**SIGNALS, **self.hla.SIGNALS, **self.brake.SIGNALS}
+        gen_signals = {} if self.generator is None else {k: v for k, v in GENERATOR_SIGNALS.items() if k not in SIGNALS}
+        self.signal_units = {**SIGNALS, **self.hla.SIGNALS, **self.brake.SIGNALS, **gen_signals}
+
+    @staticmethod
+    def _aircraft_model(rig: Rig, scenario: Scenario):
+        am = scenario.aircraft_model
+        if am is None:
+            return None
+        from .command.aircraft import load_aircraft
+        from .command.generator import ForceCommandGenerator
+        from .command.runway import load_runway, runway_from_config
+        runway = load_runway(am.runway) if am.runway else runway_from_config(
+            am.runway_elements, source="scenario.aircraft_model.runway_elements")
+        return ForceCommandGenerator(load_aircraft(am.aircraft), rig, runway)
 
     def _check_explicit_stability(self) -> None:
         """Forces computed in Python are explicit for MuJoCo: refuse steps that would make them unstable."""
@@ -196,7 +214,10 @@ class Twin:
                 "cylinder_mount": q_cyl}
 
     # ------------------------------------------------------------------------------------------
-    def run(self, duration: float | None = None, progress: bool = True) -> RunResult:
+    def run(self, duration: float | None = None, progress: bool = True, on_block=None,
+            block_rows: int = 500) -> RunResult:
+        """Simulate; `on_block(signals, pose_times, poses)` receives each new block of `block_rows`
+        recorded rows while the run goes on (live streaming), and the rest at the end."""
         sc = self.scenario
         duration = sc.duration if duration is None else duration
         m, d, a = self.model, self.data, self.adapter
@@ -231,6 +252,9 @@ class Twin:
         c_hla = len(SIGNALS)
         c_brake = c_hla + len(self.hla.SIGNALS)
         n_hla, n_brake = len(self.hla.SIGNALS), len(self.brake.SIGNALS)
+        c_gen = c_brake + n_brake
+        gen = self.generator
+        gen_names = list(units)[c_gen:]
         n_pose_rows = n_steps // n_pose + 1
         body_ids = np.array([a.body_ids[b] for b in MOVING_BODIES if b in a.body_ids], dtype=np.int64)
         pose_names = [b for b in MOVING_BODIES if b in a.body_ids]
@@ -251,10 +275,22 @@ class Twin:
         c_w = self.rig.wheel.bearing_damping
         cmd = seq.out
         motor_torque = 0.0
-        x_rw = x_rw_dot = 0.0
+        x_rw = x_rw_dot = 0.0           # the drum's surface is round: eq. 8's x_rw is 0 on the rig
         bar = Progress(duration, progress)
         row = prow = 0
         wall0 = time.perf_counter()
+        sent = sent_pose = 0
+        names = list(units)
+
+        def emit(upto: int, upto_pose: int) -> None:
+            nonlocal sent, sent_pose
+            if on_block is None or upto <= sent:
+                return
+            block = {n: rows[sent:upto, i] for i, n in enumerate(names)}
+            poses_block = {b: (pos[sent_pose:upto_pose, j], quat[sent_pose:upto_pose, j])
+                           for j, b in enumerate(pose_names)}
+            on_block(block, pose_t[sent_pose:upto_pose], poses_block)
+            sent, sent_pose = upto, upto_pose
         k = 0
         while k <= n_steps:
             t = k * dt
@@ -314,15 +350,17 @@ class Twin:
                 r[26] = motor_torque
                 r[27] = out[P.O_WHEEL_RR]
                 r[28] = out[P.O_DRUM_RR]
-                r[29] = x_rw
-                r[30] = out[P.O_LOAD_CELL]
-                r[31] = antiskid.factor
+                r[29] = out[P.O_LOAD_CELL]
+                r[30] = antiskid.factor
                 r[c_joint:c_joint + 7] = qpos[qadr]
                 r[c_joint + 7] = qpos[joint_qadr[7]] if has_fly else 0.0
                 if n_hla:
                     r[c_hla:c_brake] = hla.signal_values()
                 if n_brake:
                     r[c_brake:c_brake + n_brake] = brake.signal_values()
+                if gen is not None:
+                    values = gen.signals()
+                    r[c_gen:] = [values[n] for n in gen_names]
                 row += 1
                 if k % n_pose == 0:
                     pose_t[prow] = t
@@ -330,10 +368,13 @@ class Twin:
                     quat[prow] = d.xquat[body_ids]
                     prow += 1
                 bar.update(t, PHASES[cmd.phase])
+                if row - sent >= block_rows:
+                    emit(row, prow)
                 if cmd.phase == DONE and sc.end_when_done:
                     break
             mujoco.mj_step2(m, d)
             k += 1
+        emit(row, prow)
         wall = time.perf_counter() - wall0
         bar.close()
         if not np.all(np.isfinite(rows[:row])):

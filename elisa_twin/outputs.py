@@ -97,7 +97,7 @@ def prepare_out_dir(out: Path) -> None:
 
 
 def write_run(out: Path, result: RunResult, summary: dict, resolved: dict, model=None, rerun: bool = True,
-              recording_id: str = "run") -> None:
+              recording_id: str = "run", camera: bool = False) -> None:
     """Write all outputs into `out` atomically (temporary folder, then rename)."""
     out = Path(out)
     prepare_out_dir(out)
@@ -110,10 +110,9 @@ def write_run(out: Path, result: RunResult, summary: dict, resolved: dict, model
         write_parquet(result, tmp / "signals.parquet")
         (tmp / "params.resolved.toml").write_text(tomli_w.dumps(resolved))
         if rerun and model is not None:
-            from viz import write_recording
-            write_recording(tmp / "recording.rrd", model, result.signals["time"], result.poses,
-                            {k: v for k, v in result.signals.items() if k != "time"}, units=result.units,
-                            recording_id=recording_id, pose_times=result.pose_times)
+            from .recording import write_run_recording
+            write_run_recording(tmp / "recording.rrd", model, result.signals, result.units, result.pose_times,
+                                result.poses, recording_id, camera=camera)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=False) + "\n")
         if out.exists():
             shutil.rmtree(out)

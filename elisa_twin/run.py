@@ -76,9 +76,20 @@ def resolve_inputs(scenario_ref: str | Path, sets: dict[str, Any] | None = None)
     return Inputs(rig=rig, scenario=scenario, source=str(path), resolved=resolved)
 
 
-def simulate(inputs: Inputs, duration: float | None = None, progress: bool = True) -> tuple[Twin, RunResult, dict]:
+def simulate(inputs: Inputs, duration: float | None = None, progress: bool = True,
+             live: dict | None = None) -> tuple[Twin, RunResult, dict]:
+    """Run the twin; `live` = {"connect": ADDR or None, "spawn": bool} streams it to a rerun viewer."""
     twin = Twin(inputs.rig, inputs.scenario)
-    result = twin.run(duration=duration, progress=progress)
+    stream = None
+    if live:
+        from .recording import LiveStream
+        stream = LiveStream(twin, live.get("connect"), bool(live.get("spawn")),
+                            f"{inputs.scenario.name}-{inputs.sha256[:12]}")
+    try:
+        result = twin.run(duration=duration, progress=progress, on_block=stream)
+    finally:
+        if stream is not None:
+            stream.close()
     summary = {
         "scenario": inputs.scenario.name,
         "rig": inputs.rig.name,
@@ -96,12 +107,12 @@ def simulate(inputs: Inputs, duration: float | None = None, progress: bool = Tru
 
 
 def run_scenario(scenario_ref, out: Path, sets=None, duration=None, rerun=True, progress=True,
-                 extra_summary: dict | None = None) -> dict:
+                 extra_summary: dict | None = None, camera: bool = False, live: dict | None = None) -> dict:
     inputs = resolve_inputs(scenario_ref, sets)
     from .outputs import prepare_out_dir
     prepare_out_dir(Path(out))          # refuse a bad --out before spending time simulating
-    twin, result, summary = simulate(inputs, duration, progress)
+    twin, result, summary = simulate(inputs, duration, progress, live=live)
     summary.update(extra_summary or {})
     write_run(Path(out), result, summary, inputs.resolved, model=twin.model, rerun=rerun,
-              recording_id=f"{inputs.scenario.name}-{inputs.sha256[:12]}")
+              recording_id=f"{inputs.scenario.name}-{inputs.sha256[:12]}", camera=camera)
     return summary

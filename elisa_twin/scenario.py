@@ -85,6 +85,17 @@ class Ascent(Model):
     settle_time: Q("s", ge=0)
 
 
+class AircraftModel(Model):
+    """The real-time aircraft model (§2.3) that gives the force command from touchdown on."""
+    aircraft: str                             # shipped aircraft (data/aircraft) or a path
+    sink_speed: Q("m/s", ge=0)                # vertical speed of the virtual aircraft at touchdown
+    pitch: Q("rad") = 0.0                     # attitude at touchdown
+    runway: str | None = None                 # shipped runway (data/runways) or a path; default flat
+    runway_elements: list[dict[str, Any]] = []  # or the runway's elements inline (runway.py kinds)
+    weight_compensation: bool = True          # command = F_MLG - platform weight (the platform sits
+                                              # between the load cell and the leg)
+
+
 class Scenario(Model):
     name: str
     description: str
@@ -103,6 +114,7 @@ class Scenario(Model):
     ascent: Ascent | None = None
     force_command: list[Term]
     brake_command: list[Term] = []
+    aircraft_model: AircraftModel | None = None   # replaces force_command after touchdown
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -117,6 +129,8 @@ class Scenario(Model):
             raise ValueError("ascent.start_at is needed when the scenario does not brake to standstill")
         if self.initial.loaded_force is not None and self.spin_up is not None:
             raise ValueError("a scenario that starts loaded (initial.loaded_force) cannot have [spin_up]")
+        if self.aircraft_model is not None and self.aircraft_model.runway and self.aircraft_model.runway_elements:
+            raise ValueError("aircraft_model: give runway or runway_elements, not both")
         if self.descent.release_depth <= 0:
             raise ValueError("descent.release_depth must be positive")
         return self

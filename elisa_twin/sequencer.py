@@ -8,7 +8,9 @@
   issued"); the ramp generator lowers the position set at the descent velocity (Fig. 4).
 - touchdown: tire force above the threshold; the position set is then moved quickly far below
   the drum so the position loop no longer limits the force loop (§2.2, §3.2).
-- loading: the force loop applies the commanded load (schedule anchored to touchdown/loaded).
+- loading: the force loop applies the commanded load: the schedule (anchored to touchdown/loaded),
+  or, with an [aircraft_model], the real-time aircraft model started at touchdown (§2.3, §3.2:
+  "once the descent command is provided, the real-time aircraft model ... provide[s] the force set").
 - braking: the brake command schedule (anchored to `braking`) is applied.
 - standstill: the drum tip speed is below the threshold; the brake holds for `hold`.
 - ascent: brake released, force command faded to zero, then the position set is brought back up
@@ -42,9 +44,11 @@ class SequencerOutput:
 
 
 class Sequencer:
-    def __init__(self, scenario: Scenario, drum_radius: float):
+    def __init__(self, scenario: Scenario, drum_radius: float, generator=None, weight_offset: float = 0.0):
         self.sc = scenario
         self.drum_radius = drum_radius
+        self.generator = generator          # ForceCommandGenerator or None
+        self.weight_offset = weight_offset  # N subtracted from the aircraft model's F_MLG
         self.period = 0.0                   # set by the loop: the controller period
         self.force_schedule = Schedule(scenario.force_command, "N", "force_command")
         self.brake_schedule = Schedule(scenario.brake_command, "N*m", "brake_command")
@@ -87,6 +91,9 @@ class Sequencer:
             out.z_ref_rate = -sc.descent.velocity
             if meas.tire_force > sc.descent.touchdown_force:
                 self._enter(TOUCHDOWN, t, "touchdown")
+                if self.generator is not None:
+                    am = sc.aircraft_model
+                    self.generator.reset(am.sink_speed, pitch=am.pitch, speed=meas.drum_tip_speed, t0=t)
         if out.phase == TOUCHDOWN:
             out.z_ref_rate = -sc.descent.release_rate
             out.z_ref = max(out.z_ref + out.z_ref_rate * self.period, -sc.descent.release_depth)
@@ -106,7 +113,10 @@ class Sequencer:
             self._ascend(t, meas)
 
         # commands held for the next period
-        force = self.force_schedule.value(t, self.events)
+        if self.generator is not None and "touchdown" in self.events:
+            force = self.generator.step(t, meas.drum_tip_speed) - self.weight_offset
+        else:
+            force = self.force_schedule.value(t, self.events)
         if out.phase >= ASCENT:
             fade = 1.0 - min((t - self.events["ascent"]) / sc.ascent.unload_time, 1.0)
             force *= fade

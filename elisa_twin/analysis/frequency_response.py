@@ -13,6 +13,8 @@ then zero and the gain is K_0):
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -49,65 +51,33 @@ def force_controller_frf(gains, T: float, f: np.ndarray) -> np.ndarray:
     return gains.k_0 * c
 
 
+
 # ---------------------------------------------------------------------------------------------------
-# periodic multisine: the FRD used by the margin analyses
+# stepped sines: one tone at a time, first harmonic by least squares
 
-class Multisine:
-    """A periodic multisine u(t) = sum_k a sin(2 pi k t / P + phi_k) with Schroeder phases.
-
-    The tones are harmonics k of 1/P, log-spaced between f_lo and f_hi (every harmonic where the log
-    grid is denser than 1/P), all with the same amplitude a = rms * sqrt(2 / K). Schroeder phases
-    phi_k = -pi i (i - 1) / K keep the crest factor near 2 (Pintelon & Schoukens, ch. 5). Measured
-    over whole periods in periodic steady state the DFT at the tone bins has no leakage, so the FRD
-    is exact for a linear system and the best linear approximation of a nonlinear one (friction,
-    flow limits) at this excitation level.
-
-    `table(T)` is one period sampled at the controller period T (P must be a multiple of T); the
-    value at a controller tick t is `table[round(t / T) % N]`, so the signal is bit-reproducible.
-    """
-
-    def __init__(self, f_lo: float, f_hi: float, period: float = 4.0, n_tones: int = 40, rms: float = 0.005):
-        if not (0 < f_lo < f_hi) or period <= 0 or n_tones < 1 or rms <= 0:
-            raise ValueError("multisine needs 0 < f_lo < f_hi, period > 0, n_tones >= 1, rms > 0")
-        k = np.unique(np.round(np.geomspace(f_lo * period, f_hi * period, n_tones)).astype(int))
-        self.harmonics = k[k >= 1]
-        self.period = float(period)
-        self.freqs = self.harmonics / self.period
-        n = self.harmonics.size
-        i = np.arange(1, n + 1)
-        self.phases = -np.pi * i * (i - 1) / n
-        self.amplitude = rms * np.sqrt(2.0 / n)
-
-    def __call__(self, t) -> np.ndarray:
-        t = np.asarray(t, float)
-        w = 2 * np.pi * self.freqs
-        return self.amplitude * np.sin(np.multiply.outer(t, w) + self.phases).sum(axis=-1)
-
-    def table(self, T: float) -> np.ndarray:
-        n = int(round(self.period / T))
-        if n < 2 or abs(n * T - self.period) > 1e-9 * self.period:
-            raise ValueError(f"multisine period {self.period} s is not a multiple of {T} s")
-        return self(np.arange(n) * T)
+def tone_periods(f: float, settle_periods: int = 1, settle_min: float = 0.25, periods: int = 2,
+                 measure_min: float = 0.2) -> tuple[int, int]:
+    """(settle, measured) whole periods of a tone at f [Hz]: at least the given counts and durations."""
+    p = 1.0 / f
+    return max(settle_periods, math.ceil(settle_min / p - 1e-9)), max(periods, math.ceil(measure_min / p - 1e-9))
 
 
-def periodic_spectra(x: np.ndarray, samples_per_period: int, periods: int, harmonics: np.ndarray) -> np.ndarray:
-    """DFT coefficients at the harmonic bins of the last `periods` whole periods of x, averaged.
-
-    Returns an array (periods, K): one complex spectrum per period (for averaging and scatter)."""
-    x = np.asarray(x, float)
-    n = samples_per_period
-    if x.size < n * periods:
-        raise ValueError("record shorter than the periods to analyse")
-    blocks = x[x.size - n * periods:].reshape(periods, n)
-    return np.fft.rfft(blocks, axis=1)[:, harmonics]
+def ramped_sine(t: float, f: float, amplitude: float, ramp: float, phase: float = 0.0) -> float:
+    """amplitude * w(t) * sin(2 pi f t + phase), w a raised-cosine fade-in over `ramp` seconds (fewer transients)."""
+    if t < 0:
+        return 0.0
+    w = 0.5 * (1.0 - math.cos(math.pi * t / ramp)) if t < ramp else 1.0
+    return amplitude * w * math.sin(2 * math.pi * f * t + phase)
 
 
-def multisine_frf(d: np.ndarray, y: np.ndarray, samples_per_period: int, periods: int,
-                  harmonics: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(H, scatter) from the reference d and the response y over the last whole periods:
-    H = mean_p Y_p / mean_p D_p; scatter = std over the periods of Y_p / D_p divided by |H| (0 with one period)."""
-    D = periodic_spectra(d, samples_per_period, periods, harmonics)
-    Y = periodic_spectra(y, samples_per_period, periods, harmonics)
-    H = Y.mean(axis=0) / D.mean(axis=0)
-    scatter = (np.std(Y / D, axis=0) / np.abs(H)) if periods > 1 else np.zeros(H.size)
-    return H, scatter
+def first_harmonic(t: np.ndarray, x: np.ndarray, f: float, t0: float, t1: float) -> complex:
+    """Complex amplitude X of the first harmonic of x over [t0, t1] (x ~ Re(X e^{j 2 pi f t}) + c0 + c1 t).
+
+    Least squares on cos, sin, a constant and a linear drift: exact on a whole number of periods and
+    robust when a period is not a whole number of samples or the operating point still creeps."""
+    sel = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    tt = t[sel]
+    w = 2 * np.pi * f * tt
+    A = np.column_stack([np.cos(w), np.sin(w), np.ones_like(tt), tt - tt.mean()])
+    c, *_ = np.linalg.lstsq(A, np.asarray(x, float)[sel], rcond=None)
+    return complex(c[0], -c[1])      # a cos + b sin = Re((a - j b) e^{j w t})

@@ -40,7 +40,8 @@ import numpy as np
 from ..loop import Twin
 from ..params import Rig
 from ..scenario import Scenario
-from .frequency_response import Multisine, estimate_frf, force_controller_frf, log_sweep, multisine_frf
+from .frequency_response import (estimate_frf, first_harmonic, force_controller_frf, log_sweep, ramped_sine,
+                                 tone_periods)
 
 #: the paper's Fig. 10 (R1 of DESIGN §7)
 PAPER_GAIN_MARGIN_DB = 25.6
@@ -81,73 +82,126 @@ def plant_response(rig: Rig, force: float = 20e3, amplitude: float = 0.01, f_lo:
 
 
 # ---------------------------------------------------------------------------------------------------
-# multisine measurements at the operating point
+# stepped-sine measurements at the operating point
 
 @dataclass(frozen=True)
 class Excitation:
-    """The valve-input multisine of the margin analyses (fraction of rated valve command)."""
-    f_lo: float = 0.25          # Hz, lowest tone (= 1 / period)
-    f_hi: float = 150.0         # Hz, above the oil-column resonance and the phase crossover
-    period: float = 4.0         # s, multisine period: frequency resolution 0.25 Hz
-    n_tones: int = 44
-    rms: float = 0.004          # ~200 N rms of load-cell force at 1 Hz: small signal, above the 4.6 N LSB
-    settle_periods: int = 1     # periodic steady state: the slowest closed-loop mode is ~0.2 s
-    periods: int = 2            # analysed periods (averaged)
+    """The valve-input stepped sine of the margin analyses.
 
-    def signal(self) -> Multisine:
-        return Multisine(self.f_lo, self.f_hi, self.period, self.n_tones, self.rms)
+    `amplitude` is the valve-command amplitude [fraction of rated] of each tone, the same in the open
+    and in the closed loop (there the injection is scaled by |1 + L| so the valve sees it): the twin
+    is nonlinear (seal and strut friction, flow law), so its FRD is a describing function at this
+    level, and the two estimates of L agree only at equal valve amplitudes. 1 % gives ~450 N of load
+    -cell force at 1 Hz: above the friction break-away of the HLA seals, far from any flow limit."""
+    amplitude: float = 0.01
+    f_lo: float = 0.4           # Hz
+    f_hi: float = 150.0         # Hz: above the oil-column resonance and the phase crossover
+    per_decade: int = 8
+    settle_periods: int = 1     # raised-cosine fade-in over these periods, then
+    settle_min: float = 0.25    # s, at least this long
+    periods: int = 2            # analysed whole periods
+    measure_min: float = 0.2    # s, at least this long
+
+    def freqs(self) -> np.ndarray:
+        n = int(round(self.per_decade * math.log10(self.f_hi / self.f_lo))) + 1
+        return np.geomspace(self.f_lo, self.f_hi, n)
+
+    def as_dict(self) -> dict:
+        return {"kind": "stepped sine at the valve input, one tone per run from the loaded equilibrium",
+                "valve_amplitude": self.amplitude, "f_lo_hz": self.f_lo, "f_hi_hz": self.f_hi,
+                "per_decade": self.per_decade, "settle_periods": self.settle_periods, "settle_min_s": self.settle_min,
+                "periods": self.periods, "measure_min_s": self.measure_min}
 
 
 @dataclass
 class Measurement:
     freqs: np.ndarray           # Hz
-    H: np.ndarray               # complex FRF
-    scatter: np.ndarray         # relative spread over the analysed periods
+    H: np.ndarray               # complex FRF (G, or L for the closed loop)
+    valve_amplitude: np.ndarray # measured first-harmonic amplitude of u_valve per tone
     operating_point: dict
-    wall_time: float
+    contact_lost: bool
 
 
-def _inject(rig: Rig, force: float, exc: Excitation, closed: bool):
-    ms = exc.signal()
+def _tone_worker(rig: Rig, force: float, closed: bool, tones: list, exc: Excitation) -> list:
+    """Run tones (index, f, injection amplitude) on one twin; returns (index, D, U_valve, F_z, contact_lost, op)."""
     T = rig.simulation.controller_period
-    table = ms.table(T)
-    n = table.size
-    sc = operating_point_scenario(force, (exc.settle_periods + exc.periods) * exc.period)
-    sc = sc.model_copy(update={"record_period": T})
+    sc = operating_point_scenario(force, 1.0).model_copy(update={"record_period": T})
     twin = Twin(rig, sc)
     hla = twin.hla
     hla.open_loop = not closed
-    hla.injection = lambda t: float(table[int(round(t / T)) % n])
-    result = twin.run(progress=False)
-    s = result.signals
-    d = table[np.round(s["time"] / T).astype(np.int64) % n]
-    if np.max(np.abs(s["valve_cmd"])) >= 1.0:
-        raise RuntimeError("the valve command saturated during the multisine: lower the excitation")
-    first = {k: float(s[k][0]) for k in ("p1", "p2", "valve_cmd", "load_cell_meas", "tire_force", "shock_stroke")}
-    op = {"force_n": float(force), "bypass_diameter_m": rig.hydraulics.bypass.diameter,
-          "supply_pressure_pa": rig.hydraulics.supply_pressure, "oil_temperature_k": rig.hydraulics.oil_temperature,
-          "p1_pa": first["p1"], "p2_pa": first["p2"], "u_hold": first["valve_cmd"],
-          "load_cell_n": first["load_cell_meas"], "tire_force_n": first["tire_force"],
-          "shock_stroke_m": first["shock_stroke"], "loop": "closed" if closed else "open",
-          "excitation": {"kind": "Schroeder multisine at the valve input", "f_lo_hz": exc.f_lo, "f_hi_hz": exc.f_hi,
-                         "period_s": exc.period, "tones": int(ms.freqs.size), "rms": exc.rms,
-                         "settle_periods": exc.settle_periods, "periods": exc.periods},
-          "contact_lost": bool(np.min(s["tire_force"]) <= 0.0)}
-    return ms, n, d, s, op, result.wall_time
+    out = []
+    for index, f, amp in tones:
+        n_s, n_m = tone_periods(f, exc.settle_periods, exc.settle_min, exc.periods, exc.measure_min)
+        ramp = n_s / f
+        hla.injection = lambda t, f=f, amp=amp, ramp=ramp: ramped_sine(t, f, amp, ramp)
+        result = twin.run(duration=(n_s + n_m) / f, progress=False)
+        s = result.signals
+        t = s["time"]
+        t0, t1 = n_s / f, (n_s + n_m) / f - T
+        d = np.array([ramped_sine(x, f, amp, ramp) for x in t])
+        D = first_harmonic(t, d, f, t0, t1)
+        U = first_harmonic(t, s["valve_cmd"], f, t0, t1)
+        Y = first_harmonic(t, s["load_cell_meas"], f, t0, t1)
+        if np.max(np.abs(s["valve_cmd"])) >= 1.0:
+            raise RuntimeError(f"the valve command saturated at {f:g} Hz: lower the excitation")
+        op = {k: float(s[k][0]) for k in ("p1", "p2", "valve_cmd", "load_cell_meas", "tire_force", "shock_stroke")}
+        out.append((index, D, U, Y, bool(np.min(s["tire_force"]) <= 0.0), op))
+    return out
 
 
-def plant_frf(rig: Rig, force: float = 20e3, exc: Excitation = Excitation()) -> Measurement:
-    """The plant G = F_z / u_valve [N per unit valve command], loops bypassed, at the tone frequencies."""
-    ms, n, d, s, op, wall = _inject(rig, force, exc, closed=False)
-    G, sc = multisine_frf(d, s["load_cell_meas"], n, exc.periods, ms.harmonics)
-    return Measurement(ms.freqs, G, sc, op, wall)
+def _run_tones(rig: Rig, force: float, closed: bool, freqs: np.ndarray, amps: np.ndarray, exc: Excitation,
+               workers: int) -> list:
+    tones = [(i, float(f), float(a)) for i, (f, a) in enumerate(zip(freqs, amps))]
+    if workers <= 1 or len(tones) < 2:
+        res = _tone_worker(rig, force, closed, tones, exc)
+    else:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+        # balance by simulated time: deal the tones out longest first
+        cost = [sum(tone_periods(f, exc.settle_periods, exc.settle_min, exc.periods, exc.measure_min)) / f
+                for _, f, _ in tones]
+        chunks: list[list] = [[] for _ in range(workers)]
+        load = [0.0] * workers
+        for k in np.argsort(cost)[::-1]:
+            j = int(np.argmin(load))
+            chunks[j].append(tones[k])
+            load[j] += cost[k]
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as ex:
+            futs = [ex.submit(_tone_worker, rig, force, closed, c, exc) for c in chunks if c]
+            res = [r for fu in futs for r in fu.result()]
+    return sorted(res, key=lambda r: r[0])
 
 
-def loop_frf_closed(rig: Rig, force: float = 20e3, exc: Excitation = Excitation()) -> Measurement:
-    """L measured on the closed loop: L = -u_f(k - n_d) / u_valve = D / U_valve - 1 (module docstring)."""
-    ms, n, d, s, op, wall = _inject(rig, force, exc, closed=True)
-    S, sc = multisine_frf(d, s["valve_cmd"], n, exc.periods, ms.harmonics)   # S = 1 / (1 + L)
-    return Measurement(ms.freqs, 1.0 / S - 1.0, sc, op, wall)
+def _operating_point(rig: Rig, force: float, op: dict, exc: Excitation, closed: bool) -> dict:
+    return {"force_n": float(force), "bypass_diameter_m": rig.hydraulics.bypass.diameter,
+            "supply_pressure_pa": rig.hydraulics.supply_pressure, "oil_temperature_k": rig.hydraulics.oil_temperature,
+            "p1_pa": op["p1"], "p2_pa": op["p2"], "u_hold": op["valve_cmd"], "load_cell_n": op["load_cell_meas"],
+            "tire_force_n": op["tire_force"], "shock_stroke_m": op["shock_stroke"],
+            "loop": "closed" if closed else "open", "excitation": exc.as_dict()}
+
+
+def plant_frf(rig: Rig, force: float = 20e3, exc: Excitation = Excitation(), freqs=None,
+              workers: int = 1) -> Measurement:
+    """The plant G = F_z / u_valve [N per unit valve command], loops bypassed, one tone at a time."""
+    freqs = exc.freqs() if freqs is None else np.asarray(freqs, float)
+    res = _run_tones(rig, force, False, freqs, np.full(freqs.size, exc.amplitude), exc, workers)
+    G = np.array([Y / U for _, D, U, Y, _, _ in res])
+    return Measurement(freqs, G, np.array([abs(U) for _, D, U, Y, _, _ in res]),
+                       _operating_point(rig, force, res[0][5], exc, False), any(r[4] for r in res))
+
+
+def loop_frf_closed(rig: Rig, force: float = 20e3, exc: Excitation = Excitation(), freqs=None,
+                    L_guess=None, workers: int = 1) -> Measurement:
+    """L measured on the closed loop: L = -u_f(k - n_d) / u_valve = D / U_valve - 1 (module docstring).
+
+    `L_guess` (complex, per frequency; e.g. the open-loop composition) scales each injection by
+    |1 + L_guess| so that the valve amplitude is `exc.amplitude`, as in the open-loop measurement."""
+    freqs = exc.freqs() if freqs is None else np.asarray(freqs, float)
+    scale = np.ones(freqs.size) if L_guess is None else np.abs(1.0 + np.asarray(L_guess))
+    res = _run_tones(rig, force, True, freqs, exc.amplitude * scale, exc, workers)
+    L = np.array([D / U - 1.0 for _, D, U, Y, _, _ in res])
+    return Measurement(freqs, L, np.array([abs(U) for _, D, U, Y, _, _ in res]),
+                       _operating_point(rig, force, res[0][5], exc, True), any(r[4] for r in res))
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -190,16 +244,34 @@ def interpolate_frf(freqs: np.ndarray, H: np.ndarray, f: float) -> complex:
     return complex(np.exp(mag) * np.exp(1j * ph))
 
 
-def compare_near_crossover(f_gc: float, freqs: np.ndarray, L_open: np.ndarray, L_closed: np.ndarray,
-                           band: float = 1.6) -> dict:
-    """Largest magnitude [dB] and phase [deg] differences of the two estimates over f_gc / band .. f_gc * band."""
-    sel = (freqs >= f_gc / band) & (freqs <= f_gc * band)
-    if not sel.any():
-        sel = np.argsort(np.abs(np.log(freqs / f_gc)))[:2]
-    dmag = 20 * np.log10(np.abs(L_closed[sel]) / np.abs(L_open[sel]))
-    dph = np.degrees(np.angle(L_closed[sel] / L_open[sel]))
-    return {"band_hz": [float(f_gc / band), float(f_gc * band)], "freqs_hz": [float(x) for x in freqs[sel]],
+def gain_crossover(freqs: np.ndarray, L: np.ndarray) -> tuple[float | None, float | None]:
+    """(f_gc [Hz], phase margin [deg]) at the first |L| = 1 crossing, log-linear interpolation."""
+    mag = np.log(np.abs(L))
+    ph = np.degrees(np.unwrap(np.angle(L)))
+    for i in range(mag.size - 1):
+        if mag[i] >= 0 > mag[i + 1]:
+            x = mag[i] / (mag[i] - mag[i + 1])
+            f = float(np.exp(np.log(freqs[i]) + x * (np.log(freqs[i + 1]) - np.log(freqs[i]))))
+            p = ph[i] + x * (ph[i + 1] - ph[i])
+            return f, float(180.0 + p - 360.0 * np.round((p + 180.0) / 360.0 - 0.5))
+    return None, None
+
+
+def compare_near_crossover(freqs: np.ndarray, L_open: np.ndarray, L_closed: np.ndarray) -> dict:
+    """Largest magnitude [dB] and phase [deg] differences of the two estimates at the same frequencies."""
+    dmag = 20 * np.log10(np.abs(L_closed) / np.abs(L_open))
+    dph = np.degrees(np.angle(L_closed / L_open))
+    return {"freqs_hz": [float(x) for x in freqs], "mag_diff_db": [float(x) for x in dmag],
+            "phase_diff_deg": [float(x) for x in dph],
             "max_abs_mag_diff_db": float(np.max(np.abs(dmag))), "max_abs_phase_diff_deg": float(np.max(np.abs(dph)))}
+
+
+def crossover_band(freqs: np.ndarray, f_gc: float, band: float = 1.6, min_points: int = 3) -> np.ndarray:
+    """Indices of the grid frequencies within f_gc / band .. f_gc * band (at least the nearest min_points)."""
+    sel = np.nonzero((freqs >= f_gc / band) & (freqs <= f_gc * band))[0]
+    if sel.size < min_points:
+        sel = np.sort(np.argsort(np.abs(np.log(freqs / f_gc)))[:min_points])
+    return sel
 
 
 def _phase_deg(H: np.ndarray) -> np.ndarray:
@@ -251,8 +323,9 @@ def _gains_dict(rig: Rig) -> dict:
 
 
 def analyze_margins(rig: Rig, out_dir, force: float = 20e3, exc: Excitation = Excitation(),
-                    check: bool = True) -> dict:
-    """Measure G, compose L, compute the margins; with `check`, measure L on the closed loop too.
+                    check: bool = True, workers: int = 2) -> dict:
+    """Measure G, compose L, compute the margins; with `check`, measure L on the closed loop at the grid
+    frequencies around the gain crossover too (same valve amplitude).
 
     Writes margins.json, open_loop.csv and open_loop.png into out_dir; returns the JSON document."""
     from ..errors import UserError
@@ -260,33 +333,35 @@ def analyze_margins(rig: Rig, out_dir, force: float = 20e3, exc: Excitation = Ex
         raise UserError(f"must be a positive force in N, got {force!r}", key="--force")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    meas = plant_frf(rig, force, exc)
-    if meas.operating_point["contact_lost"]:
+    meas = plant_frf(rig, force, exc, workers=workers)
+    if meas.contact_lost:
         raise UserError(f"the wheel lost contact with the drum at {force:g} N during the measurement", key="--force")
     L = open_loop(rig, meas.freqs, meas.H)
     m = margins(meas.freqs, L)
+    diff = {k: None if m[k] is None else m[k] - ref for k, ref in
+            (("gain_margin_db", PAPER_GAIN_MARGIN_DB), ("phase_margin_deg", PAPER_PHASE_MARGIN_DEG))}
     doc = {"rig": rig.name, **m,
            "paper": {"gain_margin_db": PAPER_GAIN_MARGIN_DB, "phase_margin_deg": PAPER_PHASE_MARGIN_DEG,
                      "source": "De Martin et al. 2022, Fig. 10"},
-           "difference_to_paper": {
-               "gain_margin_db": None if m["gain_margin_db"] is None else m["gain_margin_db"] - PAPER_GAIN_MARGIN_DB,
-               "phase_margin_deg": None if m["phase_margin_deg"] is None else m["phase_margin_deg"] - PAPER_PHASE_MARGIN_DEG},
+           "difference_to_paper": diff,
            "operating_point": meas.operating_point,
            "force_loop": _gains_dict(rig),
            "transport_delay_s": rig.rt_computer.transport_delay,
            "controller_period_s": rig.simulation.controller_period,
-           "method": "L = C z^-n G with G measured open loop (valve-input multisine); margins by "
-                     "python-control stability_margins on the FRD"}
+           "method": "L = C z^-n G, G = F_z / u_valve measured open loop (stepped sine at the valve input); "
+                     "margins by python-control stability_margins on the FRD"}
     closed = None
-    if check:
-        mc = loop_frf_closed(rig, force, exc)
+    if check and m["gain_crossover_hz"]:
+        sel = crossover_band(meas.freqs, m["gain_crossover_hz"])
+        mc = loop_frf_closed(rig, force, exc, freqs=meas.freqs[sel], L_guess=L[sel], workers=workers)
         closed = (mc.freqs, mc.H)
-        m_closed = margins(mc.freqs, mc.H)
-        f_gc = m["gain_crossover_hz"]
+        f_gc, pm = gain_crossover(mc.freqs, mc.H)
         doc["closed_loop_check"] = {
-            **{k: v for k, v in m_closed.items()},
-            "method": "L = -u_f(k - n_d) / u_valve = D / U_valve - 1, multisine injected after the delay, loop closed",
-            **(compare_near_crossover(f_gc, meas.freqs, L, mc.H) if f_gc else {})}
+            "gain_crossover_hz": f_gc, "phase_margin_deg": pm,
+            "valve_amplitude": [float(x) for x in mc.valve_amplitude],
+            "method": "L = -u_f(k - n_d) / u_valve = D / U_valve - 1: the same tones injected after the delay "
+                      "with the loop closed, scaled by |1 + L| so the valve amplitude matches the open-loop one",
+            **compare_near_crossover(mc.freqs, L[sel], mc.H)}
     with open(out / "open_loop.csv", "w") as fh:
         fh.write("freq_hz,mag_db,phase_deg\n")
         for f, mg, ph in zip(meas.freqs, 20 * np.log10(np.abs(L)), _phase_deg(L)):

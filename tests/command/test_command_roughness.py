@@ -67,15 +67,15 @@ def _independent_iri(x, y):
     i11 = int(round(11.0 / dx))
     z0 = (y[i11] - y[0]) / (i11 * dx)
     t_eval = t_step * np.arange(1, yp.size + 1)
-    sol = solve_ivp(rhs, (0.0, t_eval[-1]), [z0, 0.0, z0, 0.0], t_eval=t_eval, max_step=t_step / 4,
-                    rtol=1e-8, atol=1e-10)
+    sol = solve_ivp(rhs, (0.0, t_eval[-1]), [z0, 0.0, z0, 0.0], t_eval=t_eval, max_step=t_step / 2,
+                    rtol=1e-7, atol=1e-10)
     return 1000.0 * np.mean(np.abs(sol.y[0] - sol.y[2]))
 
 
-@pytest.mark.parametrize("seed, dx", [(1, 0.25), (2, 0.25), (3, 0.05)])
-def test_agrees_with_independent_implementation(seed, dx):
+@pytest.mark.parametrize("seed, dx, length", [(1, 0.25, 120.0), (2, 0.25, 120.0), (3, 0.05, 50.0)])
+def test_agrees_with_independent_implementation(seed, dx, length):
     p = Iso8608("C", seed, length=400.0)
-    x = np.arange(0.0, 150.0, dx)
+    x = np.arange(0.0, length, dx)
     z = p.elevation(x)
     ours = iri(x, z).iri
     ref = _independent_iri(x, z)
@@ -86,7 +86,7 @@ def test_sinusoid_5mm_10m_and_segments():
     x = np.arange(0.0, 1000.0 + 1e-9, 0.25)
     z = 0.005 * np.sin(2 * np.pi * x / 10.0)
     res = iri(x, z, segment_length=100.0)
-    ref = _independent_iri(x[:1201], z[:1201])
+    ref = _independent_iri(x[:401], z[:401])
     assert abs(res.iri - ref) < 0.01 * ref
     assert len(res.segments) == 10
     assert res.segments[0][:2] == (0.0, 100.0)

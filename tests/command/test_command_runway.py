@@ -171,7 +171,8 @@ def test_sum_adds():
     s = np.linspace(0.0, 20.0, 201)
     assert np.allclose(p.elevation(s), Sinusoid(0.005, 10.0).elevation(s) + Bump(0.02, 4.0, start=3.0).elevation(s),
                        rtol=0, atol=1e-16)
-    assert p.elevation(4.0) == pytest.approx(Sinusoid(0.005, 10.0).elevation(4.0) + Bump(0.02, 4.0, start=3.0).elevation(4.0))
+    expected = Sinusoid(0.005, 10.0).elevation(4.0) + Bump(0.02, 4.0, start=3.0).elevation(4.0)
+    assert p.elevation(4.0) == pytest.approx(expected)
 
 
 def test_runway_from_config_builds_every_kind(tmp_path):
@@ -199,7 +200,8 @@ def test_runway_from_config_builds_every_kind(tmp_path):
     ([{"kind": "wavy"}], "elements.0", "wavy"),
     ([{"kind": "sinusoid", "amplitude": "5 mm"}], "elements.0.sinusoid.wavelength", "missing key"),
     ([{"kind": "sinusoid", "amplitude": "5 kg", "wavelength": "10 m"}], "elements.0.sinusoid.amplitude", "dimension"),
-    ([{"kind": "sinusoid", "amplitude": "5 mm", "wavelength": "-10 m"}], "elements.0.sinusoid.wavelength", "greater than 0"),
+    ([{"kind": "sinusoid", "amplitude": "5 mm", "wavelength": "-10 m"}], "elements.0.sinusoid.wavelength",
+     "greater than 0"),
     ([{"kind": "bump", "height": "1 cm", "length": "1 m", "colour": "red"}], "elements.0.bump.colour", "unknown key"),
     ([{"kind": "bump", "height": "1 cm", "length": "1 m", "start": "1 m", "start_time": "1 s"}], "elements.0.bump",
      "not both"),

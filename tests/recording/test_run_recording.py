@@ -10,6 +10,7 @@ import pyarrow.parquet as pq
 from rerun.chunk import RrdReader
 
 from elisa_twin.mujoco_rig import MOVING_BODIES
+from elisa_twin.recording import signal_groups
 from elisa_twin.run import run_scenario
 
 
@@ -39,12 +40,17 @@ def test_run_recording_matches_the_parquet(tmp_path):
     n_pose = len(np.arange(0, t[-1] + 1e-9, 0.01))          # the scenario records poses at 10 ms
     for body in MOVING_BODIES:
         assert poses[f"/rig/{body}"] == n_pose, body
+    for arrow in ("hla_force", "tire_force"):
+        assert poses[f"/rig/arrows/{arrow}"] == n_pose, arrow
     assert any(p.startswith("/rig/drum/") for p in static_paths)   # geometry logged once
+    groups = signal_groups(table.column_names)
+    assert groups["force_hla"] == "hla" and groups["p1"] == "hydraulics" and groups["ema1_iq"] == "brake"
     for name in table.column_names:
         if name == "time":
             continue
-        v = np.concatenate(values[f"/signals/{name}"])
-        ts = np.concatenate(times[f"/signals/{name}"])
+        path = f"/signals/{groups[name]}/{name}"
+        v = np.concatenate(values[path])
+        ts = np.concatenate(times[path])
         order = np.argsort(ts)
         np.testing.assert_allclose(ts[order], t, atol=1e-9)
         np.testing.assert_array_equal(v[order], table.column(name).to_numpy())
