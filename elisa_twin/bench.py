@@ -13,11 +13,20 @@ import mujoco
 from .run import resolve_inputs, simulate
 
 
-def benchmark(scenario: str = "landing-dry-55", duration: float | None = None) -> dict:
-    inputs = resolve_inputs(scenario)
+def _timed(scenario: str, duration: float | None, sets: dict | None = None):
+    inputs = resolve_inputs(scenario, sets)
     simulate(inputs, duration=0.05, progress=False)          # warm-up: numba kernels load from cache
-    twin, result, summary = simulate(inputs, duration=duration, progress=False)
+    twin, result, _ = simulate(inputs, duration=duration, progress=False)
+    return inputs, twin, result
+
+
+def benchmark(scenario: str = "landing-dry-55", duration: float | None = None) -> dict:
+    """Real-time factor of the scenario as shipped, with the ideal brake and with the ideal HLA instead
+    (the cost of the E-brake and of the hydraulics), and the cost per base step against bare mj_step."""
+    inputs, twin, result = _timed(scenario, duration)
     per_step_twin = result.wall_time / result.steps
+    _, _, r_ideal_brake = _timed(scenario, duration, {"brake.model": "ideal"})
+    _, _, r_ideal_hla = _timed(scenario, duration, {"hla.model": "ideal"})
 
     m = twin.model
     d = mujoco.MjData(m)
@@ -37,4 +46,6 @@ def benchmark(scenario: str = "landing-dry-55", duration: float | None = None) -
         "twin_us_per_step": round(per_step_twin * 1e6, 2),
         "bare_mj_step_us_per_step": round(per_step_bare * 1e6, 2),
         "step_cost_ratio": round(per_step_twin / per_step_bare, 2),
+        "realtime_factor_ideal_brake": round(r_ideal_brake.sim_time / r_ideal_brake.wall_time, 3),
+        "realtime_factor_ideal_hla": round(r_ideal_hla.sim_time / r_ideal_hla.wall_time, 3),
     }

@@ -176,7 +176,12 @@ class Twin:
         from .command.runway import load_runway, runway_from_config
         runway = load_runway(am.runway) if am.runway else runway_from_config(
             am.runway_elements, source="scenario.aircraft_model.runway_elements")
-        return ForceCommandGenerator(load_aircraft(am.aircraft), rig, runway)
+        aircraft = load_aircraft(am.aircraft)
+        if am.mass_factor != 1.0:
+            mass = aircraft.mass.model_copy(update={"total": aircraft.mass.total * am.mass_factor,
+                                                    "pitch_inertia": aircraft.mass.pitch_inertia * am.mass_factor})
+            aircraft = aircraft.model_copy(update={"mass": mass})
+        return ForceCommandGenerator(aircraft, rig, runway)
 
     def _check_explicit_stability(self) -> None:
         """Forces computed in Python are explicit for MuJoCo: refuse steps that would make them unstable."""

@@ -389,15 +389,16 @@ def rig_document(ref: str | Path, _seen: tuple[str, ...] = ()) -> tuple[dict, st
     return doc, str(path)
 
 
-def set_dotted(doc: dict, dotted: str, value: Any, *, source: str) -> None:
-    """Override an existing key of `doc` by its dotted name (for `--set`)."""
+def set_dotted(doc: dict, dotted: str, value: Any, *, source: str, allow_new: bool = False) -> None:
+    """Override a key of `doc` by its dotted name (for `--set`). The key must exist, unless `allow_new`
+    (a leaf with a schema default; the strict schema still refuses an unknown name)."""
     parts = dotted.split(".")
     node = doc
     for i, part in enumerate(parts[:-1]):
         if not isinstance(node.get(part), dict):
             raise UserError("unknown key", file=source, key=".".join(parts[: i + 1]))
         node = node[part]
-    if parts[-1] not in node or isinstance(node[parts[-1]], dict):
+    if (parts[-1] not in node and not allow_new) or isinstance(node.get(parts[-1]), dict):
         raise UserError("unknown key", file=source, key=dotted)
     node[parts[-1]] = value
 

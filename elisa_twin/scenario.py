@@ -13,7 +13,10 @@ from typing import Annotated, Any, Literal, Union
 from pydantic import Field, model_validator
 
 from .errors import UserError
-from .params import read_toml, set_dotted, validate
+from pydantic import ValidationError
+
+from .params import read_toml, set_dotted
+from .schema import first_error
 from .paths import SCENARIOS_DIR, resolve_data_file
 from .schema import Model, Q
 
@@ -94,6 +97,7 @@ class AircraftModel(Model):
     runway_elements: list[dict[str, Any]] = []  # or the runway's elements inline (runway.py kinds)
     weight_compensation: bool = True          # command = F_MLG - platform weight (the platform sits
                                               # between the load cell and the leg)
+    mass_factor: Q("", gt=0) = 1.0            # landing mass and pitch inertia scaled (§3.4: +15 %, +30 %)
 
 
 class Scenario(Model):
@@ -143,7 +147,12 @@ def load_scenario(ref: str | Path, overrides: dict[str, Any] | None = None) -> t
     doc.setdefault("name", path.stem)
     for dotted, value in (overrides or {}).items():
         try:
-            set_dotted(doc, dotted, value, source="--set")
+            set_dotted(doc, dotted, value, source="--set", allow_new=True)
         except UserError as exc:
             raise UserError(exc.reason, file="--set", key=f"scenario.{exc.key}") from None
-    return validate(Scenario, doc, str(path)), str(path)
+    try:
+        return Scenario.model_validate(doc), str(path)
+    except ValidationError as exc:
+        key, reason = first_error(exc)
+        file = f"{path} with --set" if key and f"{key}" in (overrides or {}) else str(path)
+        raise UserError(reason, file=file, key=key or None) from None

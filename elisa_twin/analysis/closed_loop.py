@@ -1,0 +1,227 @@
+"""Closed-loop sine tests of the nonlinear twin: the force loop's response vs command amplitude (paper Fig. 11, R2).
+
+For each amplitude A and frequency f the twin starts loaded in static equilibrium at the mean force
+(the leg on the stationary drum), the force command is
+
+    F_c(t) = mean + A sin(2 pi f t),
+
+and after a settling time (`settle_periods`, at least `settle_min`) the first harmonic of the
+load-cell force (`load_cell_force`, the physical force between rod and platform) and of the command
+are fitted by least squares over `periods` whole periods. Gain = |F_1 / F_c1| in dB, phase = its angle.
+Per amplitude: the -3 dB bandwidth (first crossing, interpolated in log-frequency), the peak gain and
+where it is, and whether the wheel left the drum (`contact_lost`: tire force <= 0 at some instant).
+
+The mean: the paper's Fig. 11 uses a mean of 0 kN, which needs a pull on the leg on the negative
+half-waves; in this twin the tire is compressive only (eq. 8) and the moving assembly weighs about
+4.5 kN, so a mean of 0 lifts the wheel off the drum. The default mean of 30 kN keeps the leg loaded
+up to +-30 kN; the larger amplitudes lose contact on the negative half-waves (reported as
+`contact_lost`) and are still measured, the loss of contact being part of what the rig would do.
+
+Every (amplitude, frequency) case is independent: cases run on a spawn ProcessPoolExecutor, longest
+first, with a progress line per case on stderr.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..params import Rig
+from ..scenario import Scenario
+from .frequency_response import first_harmonic
+
+DEFAULT_AMPLITUDES = (5e3, 10e3, 20e3, 30e3, 40e3, 50e3)
+DEFAULT_MEAN = 30e3
+#: the paper's Fig. 11 (R2 of DESIGN §7)
+PAPER = {"bandwidth_5kN_hz": 8.9, "bandwidth_above_40kN_hz": "< 1", "peak_gain_db": "< 1",
+         "mean_n": 0.0, "source": "De Martin et al. 2022, Fig. 11"}
+
+
+def default_freqs(f_lo: float = 0.2, f_hi: float = 30.0, per_decade: int = 7) -> np.ndarray:
+    n = int(round(per_decade * math.log10(f_hi / f_lo))) + 1
+    return np.geomspace(f_lo, f_hi, n)
+
+
+@dataclass(frozen=True)
+class SineTest:
+    settle_periods: int = 2
+    settle_min: float = 0.3         # s
+    periods: int = 3                # analysed whole periods
+
+    def plan(self, f: float) -> tuple[int, int]:
+        return max(self.settle_periods, math.ceil(self.settle_min * f - 1e-9)), self.periods
+
+    def duration(self, f: float) -> float:
+        return sum(self.plan(f)) / f
+
+
+def sine_scenario(rig: Rig, mean: float, amplitude: float, freq: float, duration: float) -> Scenario:
+    """Loaded at `mean` on the stationary drum, command mean + amplitude sin(2 pi f t) from t = 0."""
+    return Scenario.model_validate({
+        "name": "force-loop-sine-test", "description": "closed-loop sine test of the force loop (Fig. 11)",
+        "rig": rig.name, "duration": duration, "surface": "dry_asphalt",
+        "record_period": rig.simulation.controller_period, "end_when_done": False,
+        "initial": {"gap": 0.01, "loaded_force": mean},
+        "descent": {"velocity": 0.04, "touchdown_force": 300.0, "release_rate": 0.5, "release_depth": 0.5},
+        "force_command": [{"kind": "constant", "value": mean},
+                          {"kind": "sine", "amplitude": amplitude, "frequency": freq}],
+    })
+
+
+def run_case(rig: Rig, mean: float, amplitude: float, freq: float, test: SineTest = SineTest()) -> dict:
+    """One sine test; returns gain_db, phase_deg and the case's diagnostics."""
+    from ..loop import Twin
+    n_s, n_m = test.plan(freq)
+    sc = sine_scenario(rig, mean, amplitude, freq, (n_s + n_m) / freq)
+    twin = Twin(rig, sc)
+    result = twin.run(progress=False)
+    s = result.signals
+    t = s["time"]
+    t0, t1 = n_s / freq, (n_s + n_m) / freq - rig.simulation.controller_period
+    C = first_harmonic(t, s["force_cmd"], freq, t0, t1)
+    F = first_harmonic(t, s["load_cell_force"], freq, t0, t1)
+    H = F / C
+    win = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    err = s["force_cmd"][win] - s["load_cell_force"][win]
+    return {"amplitude_n": float(amplitude), "freq_hz": float(freq), "mean_n": float(mean),
+            "gain_db": float(20 * np.log10(abs(H))), "phase_deg": float(np.degrees(np.angle(H))),
+            "contact_lost": bool(np.min(s["tire_force"]) <= 0.0),
+            "valve_saturated_fraction": float(np.mean(np.abs(s["valve_cmd"][win]) >= 0.999)),
+            "error_rms_n": float(np.sqrt(np.mean((err - err.mean()) ** 2))),
+            "settle_periods": n_s, "periods": n_m, "sim_time_s": float(t[-1]), "wall_time_s": result.wall_time}
+
+
+def bandwidth(freqs: np.ndarray, gain_db: np.ndarray, level: float = -3.0) -> float | None:
+    """First frequency where the gain falls below `level` dB (log-frequency interpolation); None if it
+    never does in the range (and the first frequency if it is already below)."""
+    freqs, gain_db = np.asarray(freqs), np.asarray(gain_db)
+    below = np.nonzero(gain_db < level)[0]
+    if below.size == 0:
+        return None
+    i = int(below[0])
+    if i == 0:
+        return float(freqs[0])
+    x = (gain_db[i - 1] - level) / (gain_db[i - 1] - gain_db[i])
+    return float(np.exp(np.log(freqs[i - 1]) + x * (np.log(freqs[i]) - np.log(freqs[i - 1]))))
+
+
+def summarize_amplitude(cases: list[dict]) -> dict:
+    cases = sorted(cases, key=lambda c: c["freq_hz"])
+    f = np.array([c["freq_hz"] for c in cases])
+    g = np.array([c["gain_db"] for c in cases])
+    bw = bandwidth(f, g)
+    below = f <= (bw if bw is not None else f[-1])
+    k = int(np.argmax(g))
+    kb = int(np.argmax(np.where(below, g, -np.inf)))
+    return {"amplitude_n": cases[0]["amplitude_n"], "bandwidth_hz": bw,
+            "bandwidth_note": None if bw is not None else f"gain stays above -3 dB up to {f[-1]:g} Hz",
+            "peak_gain_db": float(g[k]), "peak_freq_hz": float(f[k]),
+            "peak_gain_below_bandwidth_db": float(g[kb]), "peak_freq_below_bandwidth_hz": float(f[kb]),
+            "low_freq_gain_db": float(g[0]),
+            "contact_lost": any(c["contact_lost"] for c in cases),
+            "contact_lost_freqs_hz": [c["freq_hz"] for c in cases if c["contact_lost"]],
+            "valve_saturated": any(c["valve_saturated_fraction"] > 0 for c in cases)}
+
+
+def _case_worker(args):
+    rig, mean, amplitude, freq, test = args
+    return run_case(rig, mean, amplitude, freq, test)
+
+
+def sine_tests(rig: Rig, amplitudes=DEFAULT_AMPLITUDES, freqs=None, mean: float = DEFAULT_MEAN,
+               test: SineTest = SineTest(), workers: int = 2, progress: bool = True) -> list[dict]:
+    """All (amplitude, frequency) cases, in parallel; returns the case dicts sorted by amplitude, frequency."""
+    freqs = default_freqs() if freqs is None else np.asarray(freqs, float)
+    jobs = sorted(((rig, float(mean), float(a), float(f), test) for a in amplitudes for f in freqs),
+                  key=lambda j: -test.duration(j[3]))
+    out = []
+    t0 = time.perf_counter()
+
+    def report(c):
+        if progress:
+            flags = (" contact lost" if c["contact_lost"] else "") + \
+                    (" valve saturated" if c["valve_saturated_fraction"] > 0 else "")
+            sys.stderr.write(f"[{len(out):3d}/{len(jobs)}] {c['amplitude_n'] / 1e3:5.1f} kN {c['freq_hz']:7.3f} Hz  "
+                             f"gain {c['gain_db']:+6.2f} dB  phase {c['phase_deg']:+7.1f} deg{flags}  "
+                             f"({time.perf_counter() - t0:5.0f} s)\n")
+            sys.stderr.flush()
+
+    if workers <= 1:
+        for j in jobs:
+            out.append(_case_worker(j))
+            report(out[-1])
+    else:
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as ex:
+            for fu in as_completed([ex.submit(_case_worker, j) for j in jobs]):
+                out.append(fu.result())
+                report(out[-1])
+    return sorted(out, key=lambda c: (c["amplitude_n"], c["freq_hz"]))
+
+
+def summarize(cases: list[dict]) -> list[dict]:
+    amps = sorted({c["amplitude_n"] for c in cases})
+    return [summarize_amplitude([c for c in cases if c["amplitude_n"] == a]) for a in amps]
+
+
+def plot_closed_loop(path: Path, cases: list[dict], per_amp: list[dict], mean: float) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(8, 7))
+    for i, s in enumerate(per_amp):
+        cs = [c for c in cases if c["amplitude_n"] == s["amplitude_n"]]
+        f = [c["freq_hz"] for c in cs]
+        bw = f", BW {s['bandwidth_hz']:.2f} Hz" if s["bandwidth_hz"] else ""
+        lab = f"±{s['amplitude_n'] / 1e3:g} kN{bw}{' (contact lost)' if s['contact_lost'] else ''}"
+        a1.semilogx(f, [c["gain_db"] for c in cs], ".-", color=f"C{i}", label=lab)
+        a2.semilogx(f, [c["phase_deg"] for c in cs], ".-", color=f"C{i}")
+    a1.axhline(-3, color="k", ls="--", lw=0.8)
+    a1.axhline(0, color="k", lw=0.5)
+    a1.set_ylabel("|F_z / F_c| [dB]")
+    a2.set_ylabel("phase [deg]")
+    a2.set_xlabel("frequency [Hz]")
+    for a in (a1, a2):
+        a.grid(True, which="both", alpha=0.3)
+    a1.legend(fontsize=8, loc="lower left")
+    a1.set_title(f"Closed-loop force response, mean {mean / 1e3:g} kN (paper Fig. 11: mean 0, 8.9 Hz at ±5 kN)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def analyze_closed_loop(rig: Rig, out_dir, amplitudes=DEFAULT_AMPLITUDES, mean: float = DEFAULT_MEAN,
+                        freqs=None, test: SineTest = SineTest(), workers: int = 2, progress: bool = True) -> dict:
+    """Run the sine tests and write closed_loop.json, closed_loop.csv and closed_loop.png into out_dir."""
+    from ..errors import UserError
+    amplitudes = [float(a) for a in amplitudes]
+    if not amplitudes or any(not (math.isfinite(a) and a > 0) for a in amplitudes):
+        raise UserError("amplitudes must be positive forces", key="--amplitudes")
+    if not math.isfinite(mean):
+        raise UserError("must be a finite force", key="--mean")
+    if workers < 1:
+        raise UserError("must be at least 1", key="--workers")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    cases = sine_tests(rig, amplitudes, freqs, mean, test, workers, progress)
+    per_amp = summarize(cases)
+    doc = {"rig": rig.name, "mean_n": float(mean), "bypass_diameter_m": rig.hydraulics.bypass.diameter,
+           "force_loop": {k: float(v) for k, v in rig.force_loop.model_dump().items()},
+           "test": asdict(test), "signal": "load_cell_force (physical) vs force_cmd, first harmonics",
+           "amplitudes": per_amp, "paper": PAPER, "cases": cases,
+           "wall_time_s": time.perf_counter() - t0}
+    with open(out / "closed_loop.csv", "w") as fh:
+        fh.write("amplitude_n,freq_hz,gain_db,phase_deg\n")
+        for c in cases:
+            fh.write(f"{c['amplitude_n']:.6g},{c['freq_hz']:.6g},{c['gain_db']:.6g},{c['phase_deg']:.6g}\n")
+    (out / "closed_loop.json").write_text(json.dumps(doc, indent=2) + "\n")
+    plot_closed_loop(out / "closed_loop.png", cases, per_amp, mean)
+    return doc
