@@ -1,0 +1,51 @@
+"""The E-brake in the loop (issue 4): engagement delay, braking to standstill, anti-skid on dry and wet,
+lock-up without it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from elisa_twin.run import resolve_inputs, simulate
+
+
+def _braking(result, min_speed):
+    s = result.signals
+    return (s["phase"] == 4) & (s["drum_tip_speed"] > min_speed)
+
+
+def test_dry_landing_brakes_to_standstill_without_skidding(landing_run):
+    _, result, summary = landing_run
+    s, ev = result.signals, result.events
+    assert summary["reached_standstill"]
+    assert np.max(s["slip"][_braking(result, 2.0)]) < 0.1          # 3 kN m demand: far below the dry peak
+    # the brake engages after the EMAs close the 0.5 mm pad gap (Fig. 15): a delay, then torque
+    i0 = np.searchsorted(s["time"], ev["braking"])
+    first = np.nonzero(s["clamp_force"][i0:] > 100.0)[0][0] * (s["time"][1] - s["time"][0])
+    assert 0.01 < first < 0.5
+    for i in range(1, 5):                                            # four EMAs share the clamp force
+        assert np.max(s[f"ema{i}_iq"]) > 0.5
+
+
+@pytest.mark.slow
+def test_wet_landing_with_antiskid_never_locks_above_walking_pace():
+    _, result, summary = simulate(resolve_inputs("landing-wet-55"), progress=False)
+    s = result.signals
+    assert summary["reached_standstill"]
+    fast = _braking(result, 10.0)
+    assert np.max(s["slip"][fast]) < 0.8               # the wheel never locks (slip 1) at speed
+    dt = s["time"][1] - s["time"][0]
+    settled = _braking(result, 5.0) & (s["time"] > result.events["braking"] + 1.0)
+    assert np.sum(s["slip"][settled] > 0.3) * dt < 0.1  # after the first cycles (~0.7 s) no excursion beyond 0.3
+    assert 0.08 < np.mean(s["slip"][fast]) < 0.14      # held near its target 0.8 x 0.131 = 0.105
+    assert np.min(s["antiskid_cmd"][fast]) < 0.5       # it really modulated the 8 kN m demand
+
+
+@pytest.mark.slow
+def test_wet_landing_without_antiskid_locks_the_wheel():
+    _, result, summary = simulate(resolve_inputs("landing-wet-55", {"antiskid.enabled": False}), progress=False)
+    s = result.signals
+    locked = _braking(result, 5.0) & (s["slip"] > 0.95)
+    dt = s["time"][1] - s["time"][0]
+    assert np.sum(locked) * dt > 2.0                   # seconds of sliding on a locked wheel
+    assert summary["reached_standstill"]               # the drum still stops (sliding friction mu(1))
