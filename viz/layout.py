@@ -49,7 +49,8 @@ OVERVIEW: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("hydraulic pressures", ("p1", "p2")),
     ("speeds", ("drum_tip_speed", "wheel_tip_speed")),
     ("slip and mu", ("slip", "mu")),
-    ("brake", ("brake_cmd", "brake_torque", "ema1_iq", "ema2_iq", "ema3_iq", "ema4_iq")),
+    ("brake", ("brake_cmd", "brake_torque")),
+    ("EMA currents", ("ema1_iq", "ema2_iq", "ema3_iq", "ema4_iq")),
 )
 
 # matplotlib's tab10, so two lines in one view never share a colour
