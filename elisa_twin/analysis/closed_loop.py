@@ -52,24 +52,31 @@ def default_freqs(f_lo: float = 0.2, f_hi: float = 30.0, per_decade: int = 7) ->
 
 @dataclass(frozen=True)
 class SineTest:
+    """Settling `settle_periods` periods, at least `settle_min` and at most `settle_max` seconds (the
+    closed loop settles in ~2 s; at 0.2 Hz two periods would be 10 s), then `periods` analysed periods."""
     settle_periods: int = 2
     settle_min: float = 0.3         # s
+    settle_max: float = 2.5         # s
     periods: int = 3                # analysed whole periods
 
-    def plan(self, f: float) -> tuple[int, int]:
-        return max(self.settle_periods, math.ceil(self.settle_min * f - 1e-9)), self.periods
+    def plan(self, f: float) -> tuple[float, int]:
+        """(settling time [s], analysed periods)."""
+        return min(max(self.settle_periods / f, self.settle_min), max(self.settle_max, self.settle_min)), self.periods
 
     def duration(self, f: float) -> float:
-        return sum(self.plan(f)) / f
+        t_s, n = self.plan(f)
+        return t_s + n / f
 
 
 def sine_scenario(rig: Rig, mean: float, amplitude: float, freq: float, duration: float) -> Scenario:
-    """Loaded at `mean` on the stationary drum, command mean + amplitude sin(2 pi f t) from t = 0."""
+    """Loaded at `mean` on the stationary drum (the load cell reading it), command mean + amplitude
+    sin(2 pi f t) from t = 0."""
+    from .margins import loaded_hla_force
     return Scenario.model_validate({
         "name": "force-loop-sine-test", "description": "closed-loop sine test of the force loop (Fig. 11)",
         "rig": rig.name, "duration": duration, "surface": "dry_asphalt",
         "record_period": rig.simulation.controller_period, "end_when_done": False,
-        "initial": {"gap": 0.01, "loaded_force": mean},
+        "initial": {"gap": 0.01, "loaded_force": loaded_hla_force(rig, mean)},
         "descent": {"velocity": 0.04, "touchdown_force": 300.0, "release_rate": 0.5, "release_depth": 0.5},
         "force_command": [{"kind": "constant", "value": mean},
                           {"kind": "sine", "amplitude": amplitude, "frequency": freq}],
@@ -79,13 +86,15 @@ def sine_scenario(rig: Rig, mean: float, amplitude: float, freq: float, duration
 def run_case(rig: Rig, mean: float, amplitude: float, freq: float, test: SineTest = SineTest()) -> dict:
     """One sine test; returns gain_db, phase_deg and the case's diagnostics."""
     from ..loop import Twin
-    n_s, n_m = test.plan(freq)
-    sc = sine_scenario(rig, mean, amplitude, freq, (n_s + n_m) / freq)
+    t_s, n_m = test.plan(freq)
+    T = rig.simulation.controller_period
+    duration = math.ceil((t_s + n_m / freq) / T - 1e-9) * T
+    sc = sine_scenario(rig, mean, amplitude, freq, duration)
     twin = Twin(rig, sc)
     result = twin.run(progress=False)
     s = result.signals
     t = s["time"]
-    t0, t1 = n_s / freq, (n_s + n_m) / freq - rig.simulation.controller_period
+    t0, t1 = duration - n_m / freq, duration
     C = first_harmonic(t, s["force_cmd"], freq, t0, t1)
     F = first_harmonic(t, s["load_cell_force"], freq, t0, t1)
     H = F / C
@@ -96,7 +105,7 @@ def run_case(rig: Rig, mean: float, amplitude: float, freq: float, test: SineTes
             "contact_lost": bool(np.min(s["tire_force"]) <= 0.0),
             "valve_saturated_fraction": float(np.mean(np.abs(s["valve_cmd"][win]) >= 0.999)),
             "error_rms_n": float(np.sqrt(np.mean((err - err.mean()) ** 2))),
-            "settle_periods": n_s, "periods": n_m, "sim_time_s": float(t[-1]), "wall_time_s": result.wall_time}
+            "settle_s": float(t0), "periods": n_m, "sim_time_s": float(t[-1]), "wall_time_s": result.wall_time}
 
 
 def bandwidth(freqs: np.ndarray, gain_db: np.ndarray, level: float = -3.0) -> float | None:

@@ -70,14 +70,22 @@ def ramped_sine(t: float, f: float, amplitude: float, ramp: float, phase: float 
     return amplitude * w * math.sin(2 * math.pi * f * t + phase)
 
 
-def first_harmonic(t: np.ndarray, x: np.ndarray, f: float, t0: float, t1: float) -> complex:
-    """Complex amplitude X of the first harmonic of x over [t0, t1] (x ~ Re(X e^{j 2 pi f t}) + c0 + c1 t).
+def first_harmonic(t: np.ndarray, x: np.ndarray, f: float, t0: float, t1: float, harmonics: int = 5) -> complex:
+    """Complex amplitude X of the first harmonic of x over [t0, t1] (x ~ Re(X e^{j 2 pi f t}) + ...).
 
-    Least squares on cos, sin, a constant and a linear drift: exact on a whole number of periods and
-    robust when a period is not a whole number of samples or the operating point still creeps."""
+    Least squares on cos and sin of the fundamental and of its harmonics 2..`harmonics` (below the
+    Nyquist frequency), a constant and a linear drift. The harmonics are in the model because the
+    twin distorts (a 20-30 % second harmonic is common): over a whole number of periods they are
+    orthogonal to the fundamental, but not to the drift regressor, through which they would bias it."""
     sel = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
     tt = t[sel]
-    w = 2 * np.pi * f * tt
-    A = np.column_stack([np.cos(w), np.sin(w), np.ones_like(tt), tt - tt.mean()])
+    dt = float(np.median(np.diff(tt))) if tt.size > 1 else 0.0
+    cols = []
+    for k in range(1, max(1, harmonics) + 1):
+        if k > 1 and dt > 0 and k * f >= 0.45 / dt:
+            break
+        w = 2 * np.pi * k * f * tt
+        cols += [np.cos(w), np.sin(w)]
+    A = np.column_stack(cols + [np.ones_like(tt), tt - tt.mean()])
     c, *_ = np.linalg.lstsq(A, np.asarray(x, float)[sel], rcond=None)
     return complex(c[0], -c[1])      # a cos + b sin = Re((a - j b) e^{j w t})

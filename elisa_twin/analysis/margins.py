@@ -1,8 +1,10 @@
 """Open-loop frequency response of the HLA force loop and its stability margins (paper Fig. 10, R1).
 
 Around a loaded operating point (the leg on the stationary drum at `force` N, in static
-equilibrium, constant force set) a small periodic multisine `d` is injected at the servovalve input
-(`hla.injection`). Two estimates of the loop transfer L(e^jwT) come out of it:
+equilibrium, constant force set) sine tones are injected at the servovalve input (`hla.injection`),
+one tone per run from the same equilibrium (a stepped sine: raised-cosine fade-in over the settling
+periods, then the first harmonics fitted by least squares over whole periods). Two estimates of the
+loop transfer L(e^jwT) come out of it:
 
 - **open-loop composition** (`plant_frf` + `open_loop`): the loops are bypassed (`hla.open_loop`:
   valve = u_hold + d) and the twin — servovalve, chambers, by-pass, seal friction, MuJoCo mechanics,
@@ -12,16 +14,24 @@ equilibrium, constant force set) a small periodic multisine `d` is injected at t
 
   with C the feedback part of eq. (1) as implemented (`frequency_response.force_controller_frf`; at a
   constant set the K_x term is zero) and n_d the RT computer's delay in periods;
-- **closed-loop injection** (`loop_frf_closed`): the loop stays closed and the same d is added
+- **closed-loop injection** (`loop_frf_closed`): the loop stays closed and the tone d is added
   after the delay. What reaches the valve is u_valve = u_f(k - n_d) + d, so the force-loop output
   after the delay is u_f(k - n_d) = u_valve - d, derived from the recorded `valve_cmd` and the known
-  injection (no extra signal needed), and L = -u_f(k - n_d) / u_valve = D / U_valve - 1.
+  injection (no extra signal is needed), and L = -u_f(k - n_d) / u_valve = D / U_valve - 1.
 
-Both are best linear approximations at the excitation level (the strut seal and bearing friction,
-the valve's flow law and the unilateral tire make the twin nonlinear): measured over whole periods
-of the multisine in periodic steady state, the DFT has no leakage and the two agree where the loop
-crosses over (tests/analysis). Gain and phase margins come from python-control on the FRD
+The twin is nonlinear (seal and strut friction, the turbulent by-pass, the valve's flow law), so G
+is a describing function at the valve amplitude of the test (`Excitation.amplitude`, 1 % of rated
+by default, ~0.2-0.5 kN of force): a swept sine or a multisine mixes levels and frequencies and the
+two estimates then disagree near crossover; stepped single tones at the same valve amplitude (the
+closed-loop injection is sized for that) make them agree within 0.4 dB and 4 deg around the
+crossover at the calibrated baseline (tests/analysis). Gain and phase margins come from python-control on the FRD
 (`control.stability_margins`, spline-interpolated crossings).
+
+Operating point: 30 kN by default (`DEFAULT_FORCE`), the mean of the closed-loop sine tests and near
+the 26.5 kN static load of the landing. Not 20 kN: in this single-rod cylinder (A1/A2 = 1.64, ~105 bar
+in both chambers at 20 kN) p1 - p2 crosses zero near 20 kN, where the turbulent by-pass's
+incremental conductance dQ/dp ~ 1/sqrt(|p1 - p2|) peaks and the small-signal plant turns high-pass
+(no gain crossover at all with the calibrated by-pass) — a degenerate point, not a representative one.
 
 `analyze_margins(rig, out_dir, force)` writes margins.json (the margins beside the paper's 25.6 dB /
 82.7 deg, the crossover frequencies, the operating point, the cross-check), open_loop.csv
@@ -45,16 +55,27 @@ from .frequency_response import (estimate_frf, first_harmonic, force_controller_
 
 #: the paper's Fig. 10 (R1 of DESIGN §7)
 PAPER_GAIN_MARGIN_DB = 25.6
+#: the operating point of the margin analysis [N] (module docstring)
+DEFAULT_FORCE = 30e3
 PAPER_PHASE_MARGIN_DEG = 82.7
 
 
-def operating_point_scenario(force: float, duration: float) -> Scenario:
-    """The wheel on the stationary drum, loaded at `force`, constant force command."""
+def loaded_hla_force(rig: Rig, load_cell_force: float) -> float:
+    """The HLA force of the static equilibrium in which the load cell reads `load_cell_force`: the
+    load cell sits between rod and platform and also carries the rod's weight."""
+    return load_cell_force - rig.hla.rod_mass * rig.simulation.gravity
+
+
+def operating_point_scenario(force: float, duration: float, rig: Rig | None = None) -> Scenario:
+    """The wheel on the stationary drum, constant force command `force` [N, load cell]; with `rig`
+    the twin starts in the equilibrium where the load cell already reads it (no initial step)."""
+    hla_force = force if rig is None else loaded_hla_force(rig, force)
     return Scenario.model_validate({
         "name": "force-loop-operating-point", "description": "loaded operating point for the force-loop analyses",
-        "rig": "baseline", "duration": duration, "surface": "dry_asphalt", "record_period": 1e-3,
+        "rig": "baseline" if rig is None else rig.name, "duration": duration, "surface": "dry_asphalt",
+        "record_period": 1e-3 if rig is None else rig.simulation.controller_period,
         "end_when_done": False,
-        "initial": {"gap": 0.01, "loaded_force": force},
+        "initial": {"gap": 0.01, "loaded_force": hla_force},
         "descent": {"velocity": 0.04, "touchdown_force": 300.0, "release_rate": 0.5, "release_depth": 0.5},
         "force_command": [{"kind": "constant", "value": force}],
     })
@@ -97,7 +118,8 @@ class Excitation:
     f_lo: float = 0.4           # Hz
     f_hi: float = 150.0         # Hz: above the oil-column resonance and the phase crossover
     per_decade: int = 8
-    settle_periods: int = 1     # raised-cosine fade-in over these periods, then
+    settle_periods: int = 1     # raised-cosine fade-in over these periods (open loop), then
+    settle_periods_closed: int = 3  # closed loop: the strut's friction-held creep settles over ~3 s near 1 Hz
     settle_min: float = 0.25    # s, at least this long
     periods: int = 2            # analysed whole periods
     measure_min: float = 0.2    # s, at least this long
@@ -109,7 +131,8 @@ class Excitation:
     def as_dict(self) -> dict:
         return {"kind": "stepped sine at the valve input, one tone per run from the loaded equilibrium",
                 "valve_amplitude": self.amplitude, "f_lo_hz": self.f_lo, "f_hi_hz": self.f_hi,
-                "per_decade": self.per_decade, "settle_periods": self.settle_periods, "settle_min_s": self.settle_min,
+                "per_decade": self.per_decade, "settle_periods": self.settle_periods,
+                "settle_periods_closed": self.settle_periods_closed, "settle_min_s": self.settle_min,
                 "periods": self.periods, "measure_min_s": self.measure_min}
 
 
@@ -125,13 +148,14 @@ class Measurement:
 def _tone_worker(rig: Rig, force: float, closed: bool, tones: list, exc: Excitation) -> list:
     """Run tones (index, f, injection amplitude) on one twin; returns (index, D, U_valve, F_z, contact_lost, op)."""
     T = rig.simulation.controller_period
-    sc = operating_point_scenario(force, 1.0).model_copy(update={"record_period": T})
+    sc = operating_point_scenario(force, 1.0, rig)
     twin = Twin(rig, sc)
     hla = twin.hla
     hla.open_loop = not closed
     out = []
+    settle = exc.settle_periods_closed if closed else exc.settle_periods
     for index, f, amp in tones:
-        n_s, n_m = tone_periods(f, exc.settle_periods, exc.settle_min, exc.periods, exc.measure_min)
+        n_s, n_m = tone_periods(f, settle, exc.settle_min, exc.periods, exc.measure_min)
         ramp = n_s / f
         hla.injection = lambda t, f=f, amp=amp, ramp=ramp: ramped_sine(t, f, amp, ramp)
         result = twin.run(duration=(n_s + n_m) / f, progress=False)
@@ -175,12 +199,12 @@ def _run_tones(rig: Rig, force: float, closed: bool, freqs: np.ndarray, amps: np
 def _operating_point(rig: Rig, force: float, op: dict, exc: Excitation, closed: bool) -> dict:
     return {"force_n": float(force), "bypass_diameter_m": rig.hydraulics.bypass.diameter,
             "supply_pressure_pa": rig.hydraulics.supply_pressure, "oil_temperature_k": rig.hydraulics.oil_temperature,
-            "p1_pa": op["p1"], "p2_pa": op["p2"], "u_hold": op["valve_cmd"], "load_cell_n": op["load_cell_meas"],
+            "hla_force_n": loaded_hla_force(rig, force), "p1_pa": op["p1"], "p2_pa": op["p2"], "u_hold": op["valve_cmd"], "load_cell_n": op["load_cell_meas"],
             "tire_force_n": op["tire_force"], "shock_stroke_m": op["shock_stroke"],
             "loop": "closed" if closed else "open", "excitation": exc.as_dict()}
 
 
-def plant_frf(rig: Rig, force: float = 20e3, exc: Excitation = Excitation(), freqs=None,
+def plant_frf(rig: Rig, force: float = DEFAULT_FORCE, exc: Excitation = Excitation(), freqs=None,
               workers: int = 1) -> Measurement:
     """The plant G = F_z / u_valve [N per unit valve command], loops bypassed, one tone at a time."""
     freqs = exc.freqs() if freqs is None else np.asarray(freqs, float)
@@ -190,15 +214,21 @@ def plant_frf(rig: Rig, force: float = 20e3, exc: Excitation = Excitation(), fre
                        _operating_point(rig, force, res[0][5], exc, False), any(r[4] for r in res))
 
 
-def loop_frf_closed(rig: Rig, force: float = 20e3, exc: Excitation = Excitation(), freqs=None,
-                    L_guess=None, workers: int = 1) -> Measurement:
+def loop_frf_closed(rig: Rig, force: float = DEFAULT_FORCE, exc: Excitation = Excitation(), freqs=None,
+                    L_guess=None, workers: int = 1, iterations: int = 2) -> Measurement:
     """L measured on the closed loop: L = -u_f(k - n_d) / u_valve = D / U_valve - 1 (module docstring).
 
-    `L_guess` (complex, per frequency; e.g. the open-loop composition) scales each injection by
-    |1 + L_guess| so that the valve amplitude is `exc.amplitude`, as in the open-loop measurement."""
+    The injection is sized so that the valve amplitude is `exc.amplitude`, as in the open-loop
+    measurement: first |1 + L_guess| times it (`L_guess` per frequency, e.g. the open-loop
+    composition), then `iterations - 1` corrections by the measured valve amplitude. The describing
+    function of the plant changes steeply with the level (at 30 kN the phase of G at 1 Hz moves by
+    ~40 deg between 0.5 % and 2 % of valve), so a 5 % level mismatch alone shifts L by a few degrees."""
     freqs = exc.freqs() if freqs is None else np.asarray(freqs, float)
-    scale = np.ones(freqs.size) if L_guess is None else np.abs(1.0 + np.asarray(L_guess))
-    res = _run_tones(rig, force, True, freqs, exc.amplitude * scale, exc, workers)
+    amps = exc.amplitude * (np.ones(freqs.size) if L_guess is None else np.abs(1.0 + np.asarray(L_guess)))
+    for _ in range(max(1, iterations)):
+        res = _run_tones(rig, force, True, freqs, amps, exc, workers)
+        U = np.array([abs(r[2]) for r in res])
+        amps = amps * exc.amplitude / U
     L = np.array([D / U - 1.0 for _, D, U, Y, _, _ in res])
     return Measurement(freqs, L, np.array([abs(U) for _, D, U, Y, _, _ in res]),
                        _operating_point(rig, force, res[0][5], exc, True), any(r[4] for r in res))
@@ -225,9 +255,9 @@ def margins(freqs: np.ndarray, L: np.ndarray) -> dict:
 
     import control as ct
     w = 2 * np.pi * np.asarray(freqs)
-    sys = ct.frd(L, w, name="L")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")            # python-control warns on FRDs with few points
+        sys = ct.frd(L, w, name="L")
         gm, pm, _, w_pc, w_gc, _ = ct.stability_margins(sys)
     ok = lambda x: x is not None and np.isfinite(x)  # noqa: E731
     return {"gain_margin_db": float(20 * np.log10(gm)) if ok(gm) else None,
@@ -298,7 +328,8 @@ def plot_open_loop(path: Path, freqs, L, m: dict, closed: tuple | None = None, t
         f = m["phase_crossover_hz"]
         a1.vlines(f, -m["gain_margin_db"], 0, color="C3", lw=2)
         a1.annotate(f"GM {m['gain_margin_db']:.1f} dB at {f:.1f} Hz (paper {PAPER_GAIN_MARGIN_DB} dB)",
-                    (f, -m["gain_margin_db"] / 2), xytext=(5, 0), textcoords="offset points", color="C3")
+                    (f, -m["gain_margin_db"] / 2), xytext=(-5, 0), textcoords="offset points", color="C3",
+                    ha="right")
         a2.axvline(f, color="C3", ls=":", lw=0.8)
     if m.get("gain_crossover_hz") and m.get("phase_margin_deg") is not None:
         f = m["gain_crossover_hz"]
@@ -322,7 +353,7 @@ def _gains_dict(rig: Rig) -> dict:
     return {k: float(v) for k, v in rig.force_loop.model_dump().items()}
 
 
-def analyze_margins(rig: Rig, out_dir, force: float = 20e3, exc: Excitation = Excitation(),
+def analyze_margins(rig: Rig, out_dir, force: float = DEFAULT_FORCE, exc: Excitation = Excitation(),
                     check: bool = True, workers: int = 2) -> dict:
     """Measure G, compose L, compute the margins; with `check`, measure L on the closed loop at the grid
     frequencies around the gain crossover too (same valve amplitude).
@@ -360,7 +391,8 @@ def analyze_margins(rig: Rig, out_dir, force: float = 20e3, exc: Excitation = Ex
             "gain_crossover_hz": f_gc, "phase_margin_deg": pm,
             "valve_amplitude": [float(x) for x in mc.valve_amplitude],
             "method": "L = -u_f(k - n_d) / u_valve = D / U_valve - 1: the same tones injected after the delay "
-                      "with the loop closed, scaled by |1 + L| so the valve amplitude matches the open-loop one",
+                      "with the loop closed, sized (|1 + L|, then one correction) so the valve amplitude "
+                      "matches the open-loop one",
             **compare_near_crossover(mc.freqs, L[sel], mc.H)}
     with open(out / "open_loop.csv", "w") as fh:
         fh.write("freq_hz,mag_db,phase_deg\n")
