@@ -68,6 +68,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numba import njit
 
+from ._validation import check_fields
+
 __all__ = [
     "SA_P0",
     "SA_AREA_GAS",
@@ -179,19 +181,7 @@ class ShockAbsorberParams:
     stroke_max: float
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-                raise ValueError(f"{f.name} must be a real number, got {value!r}")
-            value = float(value)
-            if not math.isfinite(value):
-                raise ValueError(f"{f.name} must be finite, got {value!r}")
-            if f.name in _STRICTLY_POSITIVE:
-                if value <= 0.0:
-                    raise ValueError(f"{f.name} must be > 0, got {value!r}")
-            elif value < 0.0:
-                raise ValueError(f"{f.name} must be >= 0, got {value!r}")
-            object.__setattr__(self, f.name, value)
+        check_fields(self, _STRICTLY_POSITIVE)
         if self.p0 <= self.p_atm:
             raise ValueError(
                 f"p0 (absolute precharge, {self.p0!r} Pa) must exceed p_atm ({self.p_atm!r} Pa)"

@@ -77,6 +77,8 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 from numba import njit
 
+from ._validation import check_fields
+
 __all__ = [
     "TIRE_K_T",
     "TIRE_C_T",
@@ -150,19 +152,7 @@ class TireParams:
     c4: float = 0.0
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-                raise ValueError(f"{f.name} must be a real number, got {value!r}")
-            value = float(value)
-            if not math.isfinite(value):
-                raise ValueError(f"{f.name} must be finite, got {value!r}")
-            if f.name in _STRICTLY_POSITIVE:
-                if value <= 0.0:
-                    raise ValueError(f"{f.name} must be > 0, got {value!r}")
-            elif value < 0.0:
-                raise ValueError(f"{f.name} must be >= 0, got {value!r}")
-            object.__setattr__(self, f.name, value)
+        check_fields(self, _STRICTLY_POSITIVE)
 
     def with_surface(self, surface) -> "TireParams":
         """Copy with the Burckhardt coefficients c1..c4 taken from ``surface``."""
