@@ -63,7 +63,7 @@ physics-notes.md section 5.3; De Martin, Jacazio, Sorli, Aerospace 2022, 9, 114,
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit

@@ -72,7 +72,7 @@ Kernels (numba, plain floats and float64 arrays; p = TireParams.as_array(), TIRE
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numba import njit
