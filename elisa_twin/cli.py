@@ -8,7 +8,7 @@
     elisa-twin sweep SWEEP.toml [--workers N] [--cluster ADDRESS] [--out DIR]
     elisa-twin compare RUN_A RUN_B [--tolerances FILE] [--out DIR]
     elisa-twin runway iri PROFILE.csv [--json] [--segment M] [--plot FILE.png]
-    elisa-twin analyze margins | closed-loop | gear-response [...]
+    elisa-twin analyze margins | closed-loop | loop-design | capability | gear-response [...]
     elisa-twin snapshot RECORDING.rrd --at T --out FILE.png
 
 Bad input is reported as one line `error: <file>: key '<key>': <reason>` with exit code 2.
@@ -217,7 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
     rw = sub.add_parser("runway", help="runway tools: `runway iri PROFILE.csv` (International Roughness Index)")
     rw.add_argument("rest", nargs=argparse.REMAINDER)
     rw.set_defaults(func=_cmd_runway)
-    an = sub.add_parser("analyze", help="analyses: margins, closed-loop, gear-response")
+    an = sub.add_parser("analyze", help="analyses: margins, closed-loop, loop-design, capability, gear-response")
     an.add_argument("rest", nargs=argparse.REMAINDER)
     an.set_defaults(func=_cmd_analyze)
     sn = sub.add_parser("snapshot", help="render a recording at one instant to a PNG, headless")

@@ -61,7 +61,7 @@ def summarize(result: RunResult) -> dict:
     }
     loaded = (phase >= LOADING) & (phase <= STANDSTILL)
     if loaded.any():
-        err = s["force_hla"][loaded] - s["force_cmd"][loaded]
+        err = s["load_cell_force"][loaded] - s["force_cmd"][loaded]   # what the force loop regulates
         out["force_tracking_rms_n"] = float(np.sqrt(np.mean(err ** 2)))
         out["force_tracking_max_abs_n"] = float(np.max(np.abs(err)))
     if "touchdown" in ev:

@@ -25,7 +25,7 @@ from .ideal_hla import IdealHla
 
 def make_load_actuator(rig: Rig, moving_weight: float):
     if rig.hla.model == "ideal":
-        return IdealHla(rig.hla, moving_weight)
+        return IdealHla(rig.hla, moving_weight, rig.simulation.gravity)
     if rig.hla.model == "electrohydraulic":
         return ElectroHydraulicHla(rig, moving_weight)
     raise ValueError(f"unknown hla.model {rig.hla.model!r}")

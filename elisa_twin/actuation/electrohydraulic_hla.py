@@ -87,6 +87,7 @@ class ElectroHydraulicHla:
                                              s.load_cell.bits), dt)
         self.lvdt = Sensor(SensorParams(s.lvdt.bandwidth, s.lvdt.damping, s.lvdt.full_scale, s.lvdt.bits), dt)
         self.weight = moving_weight
+        self.rod_weight = rig.hla.rod_mass * rig.simulation.gravity   # N, carried by the load cell at rest
         self.out = new_output()
         self.injection = None            # callable t -> valve-command offset (analyses)
         self.open_loop = False           # analyses: the valve gets u_hold + injection, the loops are bypassed
@@ -94,7 +95,8 @@ class ElectroHydraulicHla:
 
     def reset(self, meas=None, hold_force: float | None = None) -> None:
         """At rest holding `hold_force` (default: the moving assembly, -W): chambers at the pressures that
-        carry it, valve at the command that keeps them, sensors reading the initial state."""
+        carry it, valve at the command that keeps them, sensors reading the initial state. The load cell
+        sits between rod and platform, so at rest it reads the HLA force plus the rod's weight."""
         x0 = meas.hla_stroke if meas is not None else 0.0
         f0 = -self.weight if hold_force is None else hold_force
         p1, p2, u_hold = rest_state_for_force(self.params, f0)
@@ -103,10 +105,11 @@ class ElectroHydraulicHla:
         self.u_force = u_hold
         self.u_hold = u_hold
         self.force = f0
-        self.force_loop.start_at(u_hold, f_cmd=f0, f_meas=f0)
+        f_lc = f0 + self.rod_weight
+        self.force_loop.start_at(u_hold, f_cmd=f_lc, f_meas=f_lc)
         self.position_loop.reset(u0=0.0 if hold_force is None else 1.0)
         self.delay.reset(u_hold)
-        self.load_cell.reset(f0)
+        self.load_cell.reset(f_lc)
         self.lvdt.reset(x0)
         self._t = 0.0
 

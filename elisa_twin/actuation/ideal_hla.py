@@ -4,12 +4,14 @@ Force target, computed at the controller period (the rig's control structure of 
 ideal force loop):
 
     F_pos    = -W + K (z - z_ref) + C (z_dot - z_ref_dot)        ideal modulating loop (Fig. 4)
-    F_target = clip(min(F_cmd, F_pos), -F_max, F_max)            dynamic saturation (§2.2)
+    F_target = clip(min(F_cmd - W_rod, F_pos), -F_max, F_max)    dynamic saturation (§2.2)
 
 W is the weight of the moving assembly (rod, platform, leg, wheel), so the loop hovers the platform
 at its set. While the wheel is off the drum, F_pos < F_cmd and the platform follows the position
 ramp; at touchdown the platform stops, the position error grows, F_pos exceeds F_cmd and the
 force loop takes over — the behaviour §2.2 describes for the real valve-command bounds.
+F_cmd is a load-cell force, as for the real force loop: the load cell sits between rod and platform
+and carries the rod's weight W_rod, so an ideal loop holds the rod force at F_cmd - W_rod.
 
 Actuator, every base step: F = F_target (no lag) or the exact discretisation of the first-order
 lag tau dF/dt = F_target - F:  F <- F_target + (F - F_target) exp(-dt / tau).
@@ -25,12 +27,13 @@ from ..params import Hla
 
 
 class IdealHla:
-    def __init__(self, hla: Hla, moving_weight: float):
+    def __init__(self, hla: Hla, moving_weight: float, gravity: float):
         self.max_force = hla.ideal_max_force
         self.tau = hla.ideal_lag_time_constant
         self.k = hla.ideal_position_stiffness
         self.c = hla.ideal_position_damping
         self.weight = moving_weight
+        self.rod_weight = hla.rod_mass * gravity      # N, on the load cell
         self.reset()
 
     SIGNALS: dict[str, str] = {}
@@ -46,7 +49,7 @@ class IdealHla:
 
     def control(self, t: float, force_cmd: float, z_ref: float, z_ref_rate: float, meas) -> None:
         f_pos = -self.weight + self.k * (meas.platform_z - z_ref) + self.c * (meas.platform_v - z_ref_rate)
-        self.target = max(-self.max_force, min(self.max_force, min(force_cmd, f_pos)))
+        self.target = max(-self.max_force, min(self.max_force, min(force_cmd - self.rod_weight, f_pos)))
 
     def step(self, dt: float, meas) -> float:
         tau = self.tau

@@ -1,8 +1,12 @@
-"""`elisa-twin analyze margins | closed-loop`: the force-loop analyses from the command line.
+"""`elisa-twin analyze margins | closed-loop | loop-design | capability`: the force-loop analyses.
 
     elisa-twin analyze margins [--rig RIG] [--out DIR] [--force F] [--amplitude A] [--no-check] [--workers N]
     elisa-twin analyze closed-loop [--rig RIG] [--amplitudes 5,10,20,30,40,50kN] [--mean M] [--out DIR]
                                    [--workers N] [--freqs F1,F2,...] [--quick]
+    elisa-twin analyze loop-design [--rig RIG] [--force F] [--levels 0.01,0.03,0.06] [--gm-min DB]
+                                   [--pm-min DEG] [--peak-max DB] [--out DIR] [--workers N]
+    elisa-twin analyze capability --closed-loop CLOSED_LOOP.json [--speed 60] [--demand envelope|reference]
+                                  [--out DIR]
 
 Forces accept plain newtons or units (`30kN`, `"30 kN"`); `--amplitudes` is a comma list whose
 unit, if any, may be given once at the end (`5,10,20kN`). Bad input is one line `error: ...` and
@@ -139,4 +143,82 @@ def main_analyze(argv: list[str]) -> int:
             print(f"  ±{s['amplitude_n'] / 1e3:5.1f} kN  -3 dB bandwidth {bw:>9}  peak {s['peak_gain_db']:+.2f} dB "
                   f"at {s['peak_freq_hz']:.2f} Hz{'  contact lost' if s['contact_lost'] else ''}")
         return 0
-    raise UserError(f"unknown analysis {what!r} (known: margins, closed-loop, gear-response)")
+    if what == "loop-design":
+        from .loop_design import DEFAULT_LEVELS, analyze_loop_design
+        from .margins import DEFAULT_FORCE, PAPER_GAIN_MARGIN_DB
+        p = _Parser(prog="elisa-twin analyze loop-design",
+                    description="eq. (1) gain search on the plant measured at several valve levels")
+        p.add_argument("--rig", default="baseline")
+        p.add_argument("--force", default=str(DEFAULT_FORCE), help="operating point, N or with unit (default 30 kN)")
+        p.add_argument("--levels", default=",".join(f"{x:g}" for x in DEFAULT_LEVELS),
+                       help="valve-command amplitudes of the plant measurements, fractions of rated")
+        p.add_argument("--gm-min", type=float, default=PAPER_GAIN_MARGIN_DB, help="dB (default the paper's 25.6)")
+        p.add_argument("--pm-min", type=float, default=60.0, help="deg (default 60)")
+        p.add_argument("--peak-max", type=float, default=1.0, help="dB, closed-loop peak (default 1)")
+        p.add_argument("--out", default="runs/loop-design")
+        p.add_argument("--workers", type=int, default=2)
+        a = p.parse_args(rest)
+        force = _force(a.force, "--force")
+        try:
+            levels = [float(x) for x in a.levels.split(",") if x.strip()]
+        except ValueError:
+            raise UserError(f"not a list of valve fractions: {a.levels!r}", key="--levels") from None
+        if not levels or any(not (0 < x < 0.5) for x in levels):
+            raise UserError("valve levels must be in (0, 0.5)", key="--levels")
+        for key, v in (("--gm-min", a.gm_min), ("--pm-min", a.pm_min), ("--peak-max", a.peak_max)):
+            if not math.isfinite(v):
+                raise UserError("must be a finite number", key=key)
+        rig = load_rig(a.rig)
+        doc = analyze_loop_design(rig, Path(a.out), force, levels, gm_min=a.gm_min, pm_min=a.pm_min,
+                                  peak_max=a.peak_max, workers=_workers(a.workers))
+        print(f"wrote {a.out}/ (loop_design.json, candidates.csv, loop_design.png): {doc['candidates']} candidates, "
+              f"{doc['admissible']} with GM >= {a.gm_min:g} dB and PM >= {a.pm_min:g} deg at every level, "
+              f"{doc['admissible_with_peak_below_max']} of them with peaks <= {a.peak_max:g} dB")
+        for name in ("baseline", "best"):
+            c = doc[name]
+            if c is None:
+                print(f"  {name:8s} none")
+                continue
+            w = c["worst"]
+            fmt = lambda v, u: "n/a" if v is None else f"{v:.2f} {u}"  # noqa: E731
+            gains = " ".join(f"{k}={v:g}" for k, v in c["gains"].items())
+            print(f"  {name:8s} {gains}: worst GM {fmt(w['gain_margin_db'], 'dB')}, PM {fmt(w['phase_margin_deg'], 'deg')}, "
+                  f"bandwidth {fmt(w['bandwidth_hz'], 'Hz')}, peak {fmt(w['peak_db'], 'dB')}")
+        return 0
+    if what == "capability":
+        import json
+
+        from .capability import analyze_capability
+        p = _Parser(prog="elisa-twin analyze capability",
+                    description="rig capability envelope vs runway demand (paper Fig. 12-13) from closed-loop tests")
+        p.add_argument("--closed-loop", required=True, help="closed_loop.json of `analyze closed-loop`")
+        p.add_argument("--speed", type=float, default=60.0, help="highest runway speed [m/s] (default 60)")
+        p.add_argument("--demand", choices=("envelope", "reference"), default="envelope",
+                       help="envelope: no lift, worst nose-gear phase (any speed); reference: 22 m/s")
+        p.add_argument("--out", default="runs/capability")
+        a = p.parse_args(rest)
+        src = Path(a.closed_loop)
+        if not src.is_file():
+            raise UserError("no such file", file=str(src))
+        try:
+            cl = json.loads(src.read_text())
+            ok = isinstance(cl, dict) and cl.get("amplitudes") and cl.get("cases")
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise UserError(f"not JSON ({exc})", file=str(src)) from None
+        if not ok:
+            raise UserError("not a closed_loop.json (needs 'amplitudes' and 'cases')", file=str(src))
+        if not (math.isfinite(a.speed) and a.speed > 0):
+            raise UserError("must be a positive speed in m/s", key="--speed")
+        doc = analyze_capability(cl, Path(a.out), speed=a.speed, envelope=a.demand == "envelope")
+        print(f"wrote {a.out}/ (capability.json, capability.csv, capability.png), demand: {doc['demand']}")
+        print(f"  largest irregularity reproduced at every frequency up to 6 Hz: {doc['x0_max_up_to_6hz_m'] * 1e3:.2f} mm "
+              f"(paper 6 mm); above {doc['capability_zero_above_hz']:.2f} Hz no tested amplitude "
+              f"(smallest {min(t['amplitude_n'] for t in doc['tested']) / 1e3:g} kN) passes")
+        for x0 in (0.006, 0.020):
+            i = min(range(len(doc["x0_m"])), key=lambda k: abs(doc["x0_m"][k] - x0))
+            lm = doc["min_pitch_m"][i]
+            print(f"  X0 = {x0 * 1e3:g} mm: shortest pitch at up to {a.speed:g} m/s "
+                  f"{'not reproduced' if lm is None else f'{lm:.1f} m'}"
+                  f"   (paper {'10 m' if x0 < 0.01 else '35.9 m'})")
+        return 0
+    raise UserError(f"unknown analysis {what!r} (known: margins, closed-loop, loop-design, capability, gear-response)")

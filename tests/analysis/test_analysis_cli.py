@@ -1,4 +1,4 @@
-"""`elisa-twin analyze margins | closed-loop`: argument handling and one-line errors (exit code 2)."""
+"""`elisa-twin analyze margins | closed-loop | loop-design | capability`: argument handling and one-line errors (exit code 2)."""
 
 from __future__ import annotations
 
@@ -28,9 +28,25 @@ def test_amplitude_lists():
     ["analyze", "closed-loop", "--workers", "0"],
     ["analyze", "closed-loop", "--freqs", "1,-2"],
     ["analyze", "closed-loop", "--mean", "3 m"],
+    ["analyze", "loop-design", "--levels", "0.01,0.7"],
+    ["analyze", "loop-design", "--levels", "x"],
+    ["analyze", "loop-design", "--gm-min", "nan"],
+    ["analyze", "loop-design", "--force", "3 m"],
+    ["analyze", "capability"],
+    ["analyze", "capability", "--closed-loop", "/no/such/closed_loop.json"],
     ["analyze", "no-such-analysis"],
 ])
 def test_bad_input_is_one_line_and_exit_code_2(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: "), err
+
+
+@pytest.mark.parametrize("text", ["{not json", "[1, 2]", '{"amplitudes": []}'])
+def test_capability_refuses_a_file_that_is_not_a_closed_loop_result(text, tmp_path, capsys):
+    f = tmp_path / "closed_loop.json"
+    f.write_text(text)
+    assert main(["analyze", "capability", "--closed-loop", str(f), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and str(f) in err[0], err
+    assert not (tmp_path / "out").exists()

@@ -1,0 +1,56 @@
+"""Rig capability envelope (elisa_twin/analysis/capability.py, paper Fig. 12-13): the staircase
+capability, the bisection on the demand, the shortest pitch, and the document from a closed-loop
+result on the real aircraft model."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from elisa_twin.analysis import capability as C
+
+
+def test_capability_is_the_largest_amplitude_still_within_its_bandwidth():
+    f = np.array([0.5, 1.0, 2.0, 3.0, 5.0])
+    cap = C.capability_force([(5e3, 4.0), (20e3, 2.0), (50e3, 0.8), (10e3, None)], f, f_top=3.0)
+    # 50 kN up to 0.8 Hz, 20 kN up to 2 Hz, 10 kN (never below -3 dB) up to the top tested 3 Hz, 5 kN to 4 Hz
+    assert cap.tolist() == [50e3, 20e3, 20e3, 10e3, 0.0]
+
+
+def test_max_irregularity_inverts_a_linear_demand():
+    k = 2.0e6                                             # N per m of X0
+    demand = lambda f, x0: k * x0 * (1 + f)               # noqa: E731
+    for f, cap in ((0.5, 12e3), (2.0, 30e3)):
+        assert C.max_irregularity(f, cap, demand) == pytest.approx(cap / (k * (1 + f)), abs=2e-5)
+    assert C.max_irregularity(1.0, 0.0, demand) == 0.0
+    assert C.max_irregularity(1.0, 1e12, demand, x0_hi=0.1) == 0.1
+
+
+def test_min_pitch_is_speed_over_the_first_failing_frequency():
+    f = np.linspace(0.5, 6.0, 12)
+    x0_max = 0.03 - 0.004 * f                             # falls linearly: 6 mm reached at 6 Hz
+    assert C.min_pitch(f, x0_max, 0.010, 60.0) == pytest.approx(60.0 / 5.0, rel=1e-9)
+    assert C.min_pitch(f, x0_max, 0.001, 60.0) == pytest.approx(60.0 / 6.0)      # never fails on the grid
+    assert math.isinf(C.min_pitch(f, x0_max, 0.05, 60.0))                          # fails at once
+
+
+def test_capability_document_on_the_aircraft_model(tmp_path):
+    """With a synthetic closed-loop result, X0_max(f) is where the demand meets the capability."""
+    cl = {"mean_n": 30e3, "amplitudes": [{"amplitude_n": 10e3, "bandwidth_hz": 4.0},
+                                         {"amplitude_n": 30e3, "bandwidth_hz": 2.5}],
+          "cases": [{"freq_hz": 0.2}, {"freq_hz": 30.0}]}
+    freqs = np.array([2.25, 3.0, 5.0])
+    doc = C.analyze_capability(cl, tmp_path, freqs=freqs, x0_grid=[0.002, 0.006])
+    assert {p.name for p in tmp_path.iterdir()} == {"capability.json", "capability.csv", "capability.png"}
+    assert doc["force_capability_n"] == [30e3, 10e3, 0.0]
+    from elisa_twin.command.gear_response import NO_LIFT_SPEED, linearise, required_force
+    from elisa_twin.command.generator import ForceCommandGenerator
+    from elisa_twin.command.aircraft import load_aircraft
+    from elisa_twin.params import load_rig
+    lm = linearise(speed=NO_LIFT_SPEED, generator=ForceCommandGenerator(load_aircraft(), load_rig("baseline")))
+    for f, cap, x0 in zip(freqs[:2], doc["force_capability_n"][:2], doc["x0_max_m"][:2]):
+        assert 0 < x0 < 0.1
+        assert required_force([f], x0, model=lm, nose="worst")[0] == pytest.approx(cap, rel=2e-3)
+    assert doc["x0_max_m"][2] == 0.0 and doc["x0_max_up_to_6hz_m"] == 0.0
