@@ -1,9 +1,10 @@
 """`elisa-twin analyze margins | closed-loop | loop-design | capability`: the force-loop analyses.
 
-    elisa-twin analyze margins [--rig RIG] [--out DIR] [--force F] [--amplitude A] [--no-check] [--workers N]
-    elisa-twin analyze closed-loop [--rig RIG] [--amplitudes 5,10,20,30,40,50kN] [--mean M] [--out DIR]
+    elisa-twin analyze margins [--rig RIG] [--set KEY=VALUE ...] [--out DIR] [--force F] [--amplitude A]
+                               [--no-check] [--workers N]
+    elisa-twin analyze closed-loop [--rig RIG] [--set KEY=VALUE ...] [--amplitudes 5,10,20,30,40,50kN] [--mean M] [--out DIR]
                                    [--workers N] [--freqs F1,F2,...] [--quick]
-    elisa-twin analyze loop-design [--rig RIG] [--force F] [--levels 0.01,0.03,0.06] [--gm-min DB]
+    elisa-twin analyze loop-design [--rig RIG] [--set KEY=VALUE ...] [--force F] [--levels 0.01,0.03,0.06] [--gm-min DB]
                                    [--pm-min DEG] [--peak-max DB] [--out DIR] [--workers N]
     elisa-twin analyze capability --closed-loop CLOSED_LOOP.json [--speed 60] [--demand envelope|reference]
                                   [--out DIR]
@@ -82,8 +83,14 @@ def _workers(n: int) -> int:
     return n
 
 
-def main_analyze(argv: list[str]) -> int:
+def _rig(a):
+    """The rig of an analysis: --rig with its --set KEY=VALUE overrides."""
     from ..params import load_rig
+    from ..run import parse_set
+    return load_rig(a.rig, parse_set(a.set or []))
+
+
+def main_analyze(argv: list[str]) -> int:
     argv = list(argv or [])
     if not argv or argv[0] in ("-h", "--help"):
         print(__doc__.strip())
@@ -100,11 +107,12 @@ def main_analyze(argv: list[str]) -> int:
                        help="valve-command amplitude of the stepped sine (fraction of rated, default 0.01)")
         p.add_argument("--no-check", action="store_true", help="skip the closed-loop injection cross-check")
         p.add_argument("--workers", type=int, default=2)
+        p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a rig parameter")
         a = p.parse_args(rest)
         force = _force(a.force, "--force")
         if not (0 < a.amplitude < 0.5):
             raise UserError("must be in (0, 0.5)", key="--amplitude")
-        rig = load_rig(a.rig)
+        rig = _rig(a)
         doc = analyze_margins(rig, Path(a.out), force=force, exc=Excitation(amplitude=a.amplitude),
                               check=not a.no_check, workers=_workers(a.workers))
         fmt = lambda v, u: "n/a" if v is None else f"{v:.2f} {u}"  # noqa: E731
@@ -129,12 +137,13 @@ def main_analyze(argv: list[str]) -> int:
         p.add_argument("--workers", type=int, default=2)
         p.add_argument("--freqs", help="comma list of frequencies in Hz (default 0.2-30 Hz, 7 per decade)")
         p.add_argument("--quick", action="store_true", help="1 settling + 2 analysed periods (rough look)")
+        p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a rig parameter")
         a = p.parse_args(rest)
         amps = parse_amplitudes(a.amplitudes)
         mean = _force(a.mean, "--mean")
         freqs = _freqs(a.freqs)
         test = SineTest(settle_periods=1, periods=2) if a.quick else SineTest()
-        rig = load_rig(a.rig)
+        rig = _rig(a)
         doc = analyze_closed_loop(rig, Path(a.out), amps, mean, freqs if freqs else default_freqs(), test,
                                   _workers(a.workers))
         print(f"wrote {a.out}/ (closed_loop.json, closed_loop.csv, closed_loop.png), mean {mean / 1e3:g} kN")
@@ -157,6 +166,7 @@ def main_analyze(argv: list[str]) -> int:
         p.add_argument("--peak-max", type=float, default=1.0, help="dB, closed-loop peak (default 1)")
         p.add_argument("--out", default="runs/loop-design")
         p.add_argument("--workers", type=int, default=2)
+        p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a rig parameter")
         a = p.parse_args(rest)
         force = _force(a.force, "--force")
         try:
@@ -168,7 +178,7 @@ def main_analyze(argv: list[str]) -> int:
         for key, v in (("--gm-min", a.gm_min), ("--pm-min", a.pm_min), ("--peak-max", a.peak_max)):
             if not math.isfinite(v):
                 raise UserError("must be a finite number", key=key)
-        rig = load_rig(a.rig)
+        rig = _rig(a)
         doc = analyze_loop_design(rig, Path(a.out), force, levels, gm_min=a.gm_min, pm_min=a.pm_min,
                                   peak_max=a.peak_max, workers=_workers(a.workers))
         print(f"wrote {a.out}/ (loop_design.json, candidates.csv, loop_design.png): {doc['candidates']} candidates, "

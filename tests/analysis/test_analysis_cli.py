@@ -32,6 +32,8 @@ def test_amplitude_lists():
     ["analyze", "loop-design", "--levels", "x"],
     ["analyze", "loop-design", "--gm-min", "nan"],
     ["analyze", "loop-design", "--force", "3 m"],
+    ["analyze", "loop-design", "--set", "platform.mass=-5 kg"],
+    ["analyze", "margins", "--set", "no.such.key=1"],
     ["analyze", "capability"],
     ["analyze", "capability", "--closed-loop", "/no/such/closed_loop.json"],
     ["analyze", "no-such-analysis"],
