@@ -19,9 +19,11 @@ peak is <= peak_max (if none, the smallest worst peak).
 What it shows on the baseline (closing note of issue 3): the large-signal plant (strut sliding,
 >= 2 % valve) integrates from 0.5 to 5 Hz (-40..-55 deg), dips at the platform-on-leg
 anti-resonance near 8 Hz and peaks at the oil-column resonance near 36 Hz, ~18 dB above its 8 Hz
-level. An integral loop with GM 25.6 dB then crosses over near 1 Hz, and no eq. (1) gain set of the
-grid brings the worst-level bandwidth near the paper's 8.9 Hz with GM >= 25 dB. The linear
-composition is a prediction: `closed_loop.py` measures the nonlinear twin.
+level. An integral loop with GM 25.6 dB then crosses over near 1 Hz; over the default grid no gain
+set keeps GM >= 25.6 dB and PM >= 60 deg at the three levels, and the widest worst-level bandwidth at
+GM >= 25.6 dB is 5.2 Hz with an 11 dB peak (paper: 8.9 Hz, < 1 dB). The linear composition is a
+prediction (2.05 Hz at 3 % for the baseline against 1.87 Hz measured at +-5 kN): `closed_loop.py`
+measures the nonlinear twin.
 
 `analyze_loop_design(rig, out_dir, ...)` writes loop_design.json (levels, constraints, the
 baseline's and the best candidate's figures per level), candidates.csv (every candidate, worst-level
