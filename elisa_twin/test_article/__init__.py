@@ -2,112 +2,12 @@
 
 Numba kernels on float64 parameter arrays (built by each parameter dataclass's ``as_array()``)
 for the 0.1 ms co-simulation loop; see each module's docstring for the equations and sources.
+The package re-exports each module's public names (its ``__all__``).
 """
 
-from .shock_absorber import (
-    SA_AREA_GAS,
-    SA_AREA_HYDRAULIC,
-    SA_AXLE_TO_LOWER_BEARING_EXTENDED,
-    SA_BEARING_FRICTION_COEFFICIENT,
-    SA_BEARING_OVERLAP_EXTENDED,
-    SA_CD_COMPRESSION,
-    SA_CD_REBOUND,
-    SA_FRICTION_VELOCITY,
-    SA_N_PARAMS,
-    SA_OIL_DENSITY,
-    SA_ORIFICE_AREA_COMPRESSION,
-    SA_ORIFICE_AREA_REBOUND,
-    SA_P0,
-    SA_P_ATM,
-    SA_POLYTROPIC_INDEX,
-    SA_SEAL_FRICTION_COEFFICIENT,
-    SA_STROKE_MAX,
-    SA_VOLUME_GAS_EXTENDED,
-    ShockAbsorberParams,
-    gas_force,
-    shock_absorber_force,
-    static_force,
-    stroke_at_static_load,
-)
-from .surfaces import SURFACES, Surface, mu_at_lock, peak_mu, peak_slip, surface
-from .tire import (
-    TIRE_C1,
-    TIRE_C2,
-    TIRE_C3,
-    TIRE_C4,
-    TIRE_C_T,
-    TIRE_D_DRUM,
-    TIRE_D_W,
-    TIRE_K_T,
-    TIRE_N_PARAMS,
-    TIRE_OMEGA_REF,
-    TIRE_U_ROLL,
-    TIRE_V_EPS,
-    TireParams,
-    burckhardt_dmu_dslip,
-    burckhardt_mu,
-    drum_torque,
-    effective_radius,
-    normal_force,
-    rolling_resistance_torque,
-    slip,
-    tire_forces,
-    wheel_torque,
-)
+from . import shock_absorber, surfaces, tire
+from .shock_absorber import *  # noqa: F403
+from .surfaces import *  # noqa: F403
+from .tire import *  # noqa: F403
 
-__all__ = [
-    # shock absorber
-    "SA_P0",
-    "SA_AREA_GAS",
-    "SA_VOLUME_GAS_EXTENDED",
-    "SA_POLYTROPIC_INDEX",
-    "SA_P_ATM",
-    "SA_AREA_HYDRAULIC",
-    "SA_ORIFICE_AREA_COMPRESSION",
-    "SA_ORIFICE_AREA_REBOUND",
-    "SA_CD_COMPRESSION",
-    "SA_CD_REBOUND",
-    "SA_OIL_DENSITY",
-    "SA_SEAL_FRICTION_COEFFICIENT",
-    "SA_BEARING_FRICTION_COEFFICIENT",
-    "SA_BEARING_OVERLAP_EXTENDED",
-    "SA_AXLE_TO_LOWER_BEARING_EXTENDED",
-    "SA_FRICTION_VELOCITY",
-    "SA_STROKE_MAX",
-    "SA_N_PARAMS",
-    "ShockAbsorberParams",
-    "gas_force",
-    "shock_absorber_force",
-    "static_force",
-    "stroke_at_static_load",
-    # surfaces
-    "Surface",
-    "SURFACES",
-    "surface",
-    "peak_slip",
-    "peak_mu",
-    "mu_at_lock",
-    # tire
-    "TIRE_K_T",
-    "TIRE_C_T",
-    "TIRE_D_W",
-    "TIRE_D_DRUM",
-    "TIRE_U_ROLL",
-    "TIRE_OMEGA_REF",
-    "TIRE_V_EPS",
-    "TIRE_C1",
-    "TIRE_C2",
-    "TIRE_C3",
-    "TIRE_C4",
-    "TIRE_N_PARAMS",
-    "TireParams",
-    "normal_force",
-    "effective_radius",
-    "slip",
-    "burckhardt_mu",
-    "burckhardt_dmu_dslip",
-    "rolling_resistance_torque",
-    "tire_forces",
-    "wheel_torque",
-    "drum_torque",
-]
+__all__ = [*shock_absorber.__all__, *surfaces.__all__, *tire.__all__]
