@@ -83,6 +83,18 @@ def _workers(n: int) -> int:
     return n
 
 
+def _rig_options(p: argparse.ArgumentParser, out: str) -> None:
+    """The options every simulating analysis takes: the rig, its overrides, the output folder, workers."""
+    p.add_argument("--rig", default="baseline")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a rig parameter")
+    p.add_argument("--out", default=out)
+    p.add_argument("--workers", type=int, default=2)
+
+
+def _fmt(v, unit: str) -> str:
+    return "n/a" if v is None else f"{v:.2f} {unit}"
+
+
 def _rig(a):
     """The rig of an analysis: --rig with its --set KEY=VALUE overrides."""
     from ..params import load_rig
@@ -100,14 +112,11 @@ def main_analyze(argv: list[str]) -> int:
         from .margins import DEFAULT_FORCE, Excitation, analyze_margins
         p = _Parser(prog="elisa-twin analyze margins",
                     description="force-loop open-loop response and stability margins (paper Fig. 10)")
-        p.add_argument("--rig", default="baseline")
-        p.add_argument("--out", default="runs/margins")
+        _rig_options(p, "runs/margins")
         p.add_argument("--force", default=str(DEFAULT_FORCE), help="operating point, N or with unit (default 30 kN)")
         p.add_argument("--amplitude", type=float, default=Excitation().amplitude,
                        help="valve-command amplitude of the stepped sine (fraction of rated, default 0.01)")
         p.add_argument("--no-check", action="store_true", help="skip the closed-loop injection cross-check")
-        p.add_argument("--workers", type=int, default=2)
-        p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a rig parameter")
         a = p.parse_args(rest)
         force = _force(a.force, "--force")
         if not (0 < a.amplitude < 0.5):
@@ -115,11 +124,10 @@ def main_analyze(argv: list[str]) -> int:
         rig = _rig(a)
         doc = analyze_margins(rig, Path(a.out), force=force, exc=Excitation(amplitude=a.amplitude),
                               check=not a.no_check, workers=_workers(a.workers))
-        fmt = lambda v, u: "n/a" if v is None else f"{v:.2f} {u}"  # noqa: E731
         print(f"wrote {a.out}/ (margins.json, open_loop.csv, open_loop.png)")
-        print(f"  gain margin   {fmt(doc['gain_margin_db'], 'dB')} at {fmt(doc['phase_crossover_hz'], 'Hz')}"
+        print(f"  gain margin   {_fmt(doc['gain_margin_db'], 'dB')} at {_fmt(doc['phase_crossover_hz'], 'Hz')}"
               f"   (paper {doc['paper']['gain_margin_db']} dB)")
-        print(f"  phase margin  {fmt(doc['phase_margin_deg'], 'deg')} at {fmt(doc['gain_crossover_hz'], 'Hz')}"
+        print(f"  phase margin  {_fmt(doc['phase_margin_deg'], 'deg')} at {_fmt(doc['gain_crossover_hz'], 'Hz')}"
               f"   (paper {doc['paper']['phase_margin_deg']} deg)")
         if "closed_loop_check" in doc:
             c = doc["closed_loop_check"]
@@ -130,14 +138,11 @@ def main_analyze(argv: list[str]) -> int:
         from .closed_loop import DEFAULT_AMPLITUDES, DEFAULT_MEAN, SineTest, analyze_closed_loop, default_freqs
         p = _Parser(prog="elisa-twin analyze closed-loop",
                     description="closed-loop sine tests vs command amplitude (paper Fig. 11)")
-        p.add_argument("--rig", default="baseline")
+        _rig_options(p, "runs/closed-loop")
         p.add_argument("--amplitudes", default=",".join(f"{a / 1e3:g}" for a in DEFAULT_AMPLITUDES) + "kN")
         p.add_argument("--mean", default=str(DEFAULT_MEAN), help="mean force, N or with unit (default 30 kN)")
-        p.add_argument("--out", default="runs/closed-loop")
-        p.add_argument("--workers", type=int, default=2)
         p.add_argument("--freqs", help="comma list of frequencies in Hz (default 0.2-30 Hz, 7 per decade)")
         p.add_argument("--quick", action="store_true", help="1 settling + 2 analysed periods (rough look)")
-        p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a rig parameter")
         a = p.parse_args(rest)
         amps = parse_amplitudes(a.amplitudes)
         mean = _force(a.mean, "--mean")
@@ -157,16 +162,13 @@ def main_analyze(argv: list[str]) -> int:
         from .margins import DEFAULT_FORCE, PAPER_GAIN_MARGIN_DB
         p = _Parser(prog="elisa-twin analyze loop-design",
                     description="eq. (1) gain search on the plant measured at several valve levels")
-        p.add_argument("--rig", default="baseline")
+        _rig_options(p, "runs/loop-design")
         p.add_argument("--force", default=str(DEFAULT_FORCE), help="operating point, N or with unit (default 30 kN)")
         p.add_argument("--levels", default=",".join(f"{x:g}" for x in DEFAULT_LEVELS),
                        help="valve-command amplitudes of the plant measurements, fractions of rated")
         p.add_argument("--gm-min", type=float, default=PAPER_GAIN_MARGIN_DB, help="dB (default the paper's 25.6)")
         p.add_argument("--pm-min", type=float, default=60.0, help="deg (default 60)")
         p.add_argument("--peak-max", type=float, default=1.0, help="dB, closed-loop peak (default 1)")
-        p.add_argument("--out", default="runs/loop-design")
-        p.add_argument("--workers", type=int, default=2)
-        p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a rig parameter")
         a = p.parse_args(rest)
         force = _force(a.force, "--force")
         try:
@@ -190,10 +192,9 @@ def main_analyze(argv: list[str]) -> int:
                 print(f"  {name:8s} none")
                 continue
             w = c["worst"]
-            fmt = lambda v, u: "n/a" if v is None else f"{v:.2f} {u}"  # noqa: E731
             gains = " ".join(f"{k}={v:g}" for k, v in c["gains"].items())
-            print(f"  {name:8s} {gains}: worst GM {fmt(w['gain_margin_db'], 'dB')}, PM {fmt(w['phase_margin_deg'], 'deg')}, "
-                  f"bandwidth {fmt(w['bandwidth_hz'], 'Hz')}, peak {fmt(w['peak_db'], 'dB')}")
+            print(f"  {name:8s} {gains}: worst GM {_fmt(w['gain_margin_db'], 'dB')}, PM {_fmt(w['phase_margin_deg'], 'deg')}, "
+                  f"bandwidth {_fmt(w['bandwidth_hz'], 'Hz')}, peak {_fmt(w['peak_db'], 'dB')}")
         return 0
     if what == "capability":
         import json
