@@ -37,6 +37,26 @@ def package_versions() -> dict[str, str]:
     return out
 
 
+def machine_info() -> dict[str, str]:
+    """The machine a run was made on: the last bits of a run depend on it (CPU model and the LLVM
+    target numba compiles for), so golden summaries record it beside the package versions."""
+    cpu = platform.processor() or "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        import llvmlite.binding as llvm
+        target = llvm.get_host_cpu_name()
+    except Exception:                       # noqa: BLE001 - informative only
+        target = "unknown"
+    return {"system": platform.system(), "arch": platform.machine(), "cpu": cpu, "numba_target": target,
+            "cores": str(os.cpu_count())}
+
+
 def signals_table(result: RunResult) -> pa.Table:
     fields = [pa.field(name, pa.float64(), metadata={"unit": result.units[name]}) for name in result.signals]
     schema = pa.schema(fields, metadata={"source": "elisa-twin", "time_column": "time"})

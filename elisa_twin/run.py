@@ -9,7 +9,7 @@ from typing import Any
 
 from .errors import UserError
 from .loop import RunResult, Twin
-from .outputs import package_versions, summarize, write_run
+from .outputs import machine_info, package_versions, summarize, write_run
 from .params import Rig, load_rig, params_sha256, read_toml, resolved_document, validate
 from .paths import SCENARIOS_DIR, resolve_data_file
 from .scenario import Scenario, load_scenario
@@ -101,6 +101,7 @@ def simulate(inputs: Inputs, duration: float | None = None, progress: bool = Tru
         "base_step_s": inputs.rig.simulation.timestep,
         "params_sha256": inputs.sha256,
         "versions": package_versions(),
+        "machine": machine_info(),
         **summarize(result),
     }
     return twin, result, summary
