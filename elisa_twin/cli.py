@@ -11,17 +11,50 @@
     elisa-twin analyze margins | closed-loop | loop-design | capability | gear-response [...]
     elisa-twin snapshot RECORDING.rrd --at T --out FILE.png
 
-Bad input is reported as one line `error: <file>: key '<key>': <reason>` with exit code 2.
+Bad input is reported as one line `error: <file>: key '<key>': <reason>` with exit code 2. Interrupted
+(Ctrl-C), a command says so in one line, exit code 130; a sweep stopped with SIGTERM likewise, exit code 143.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
+import threading
+from contextlib import contextmanager
 from pathlib import Path
 
 from .errors import UserError
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread inside `sigterm_unwinds()`, so that the command unwinds as it does
+    on Ctrl-C (KeyboardInterrupt): a sweep's worker pool is stopped and reaped, its semaphores released."""
+
+
+@contextmanager
+def sigterm_unwinds():
+    """Within: the first SIGTERM raises Terminated in the main thread (main() reports it, exit code 143); a
+    second one, during that unwinding, acts as before. Only for commands whose own pools stop at once on an
+    exception (a `with ProcessPoolExecutor()` would wait for all its queued work)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    previous = signal.getsignal(signal.SIGTERM)
+    if previous is None:                                 # a handler not set from Python: keep the default
+        previous = signal.SIG_DFL
+
+    def raise_terminated(signum, frame):
+        signal.signal(signal.SIGTERM, previous)
+        raise Terminated
+
+    signal.signal(signal.SIGTERM, raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _cmd_run(args) -> int:
@@ -126,7 +159,8 @@ def _cmd_diff(args) -> int:
 def _cmd_sweep(args) -> int:
     from .sweep import sweep
     out = Path(args.out) if args.out else Path("runs") / Path(args.sweep).stem
-    info = sweep(args.sweep, out, workers=args.workers, cluster=args.cluster, progress=not args.quiet)
+    with sigterm_unwinds():
+        info = sweep(args.sweep, out, workers=args.workers, cluster=args.cluster, progress=not args.quiet)
     print(f"wrote {out}/sweep.parquet ({info['cases']} cases, {info['ran']} run now, "
           f"{len(info['failed'])} failed) in {info['wall_time_s']:.1f} s")
     return 1 if info["failed"] else 0
@@ -203,7 +237,7 @@ def build_parser() -> argparse.ArgumentParser:
     df.set_defaults(func=_cmd_diff)
     sw = sub.add_parser("sweep", help="run a scenario over a grid / list / random sample of parameters")
     sw.add_argument("sweep", help="sweep .toml")
-    sw.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    sw.add_argument("--workers", type=int, help="local worker processes, an integer >= 1 (default: all cores)")
     sw.add_argument("--cluster", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786")
     sw.add_argument("--out", help="output folder (default runs/<sweep>)")
     sw.add_argument("--quiet", action="store_true")
@@ -240,6 +274,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("error: interrupted; nothing was written", file=sys.stderr)
         return 130
+    except Terminated:
+        print("error: terminated; nothing was written", file=sys.stderr)
+        return 143
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
 """Regression comparison of two runs, signal by signal (DESIGN §8, issue "regression testing").
 
-For every signal present in both runs, run B is interpolated onto run A's instants over their common
-time span. Two runs of one machine are bit-identical; across machines (another CPU, another MuJoCo
+Run A is the reference (a golden run): every signal of A must be in B; signals that only B has (added
+since A was made) are listed and not compared. For every signal present in both runs, run B is
+interpolated onto run A's instants over their common time span. Two runs of one machine are bit-identical; across machines (another CPU, another MuJoCo
 or numba code path) the last bits differ, and where the physics has a discontinuity (a Coulomb
 friction sign at zero sliding speed, the stick/slip chatter of the strut's seals at touchdown, a
 contact opening, a phase switch of the sequencer) a last-bit difference moves the switch by a step,
@@ -234,11 +235,12 @@ def compare_signals(a: dict[str, np.ndarray], b: dict[str, np.ndarray], tol: Tol
         x, y = na[key], nb[key]
         allowed = tol.for_figure(key, x)
         figures.append({"figure": key, "a": x, "b": y, "allowed": allowed, "ok": bool(abs(x - y) <= allowed)})
-    missing = sorted(set(a) ^ set(b))
+    missing = sorted(set(a) - set(b))        # a signal of the reference that disappeared fails
+    new = sorted(set(b) - set(a))            # one added since the reference is listed only
     ok = all(r["ok"] for r in rows) and all(f["ok"] for f in figures) and not missing
     windows = [[float(t[s]), float(t[e - 1])] for s, e in _runs(excluded)]
     return {"ok": ok, "time_span_s": [float(lo), float(hi)], "excluded_windows_s": windows, "signals": rows,
-            "summary": figures, "missing_signals": missing}
+            "summary": figures, "missing_signals": missing, "new_signals": new}
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -294,6 +296,8 @@ def format_report(report: dict, n: int = 10) -> str:
     for f in bad[:n]:
         lines.append(f"summary {f['figure']}: {f['a']:.6g} vs {f['b']:.6g} (allowed ±{f['allowed']:.3g})  FAIL")
     if report["missing_signals"]:
-        lines.append(f"signals in only one run: {', '.join(report['missing_signals'])}")
+        lines.append(f"signals of run A missing in run B: {', '.join(report['missing_signals'])}")
+    if report.get("new_signals"):
+        lines.append(f"signals new in run B (not compared): {', '.join(report['new_signals'])}")
     lines.append("PASS" if report["ok"] else "FAIL: tolerances exceeded")
     return "\n".join(lines)

@@ -22,7 +22,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ValidationError, model_validator
 
 from .errors import UserError
-from .paths import RIGS_DIR, resolve_data_file
+from .paths import RIGS_DIR, read_text, resolve_data_file
 from .schema import Model, Q, field_unit, first_error
 
 
@@ -144,6 +144,17 @@ class ForceLoop(Model):
     derivative_filter: Q("s", ge=0)
 
 
+class Compensation(Model):
+    """Fig. 5's actuator velocity / acceleration compensations and the differential-pressure feedback
+    (elisa_twin/control/compensation.py); all gains 0 = eq. (1) alone."""
+    velocity_gain: Q("", ge=0, le=1.5)              # fraction of the flow the measured motion needs
+    velocity_filter: Q("s", ge=0)                   # first-order filter of the LVDT differences
+    acceleration_lead: Q("s", ge=0)                 # lead tau_a of the velocity compensation
+    pressure_feedback_gain: Q("1/N", ge=0)          # valve fraction per N of high-passed p1 A1 - p2 A2
+    pressure_feedback_highpass: Q("Hz", ge=0)       # corner of the high-pass (0: not high-passed)
+    min_pressure_drop: Q("Pa", gt=0)                # floor of the valve drop in the flow law
+
+
 class PositionLoop(Model):
     """Modulating loop of Fig. 4: first order with saturation, on the LVDT extension."""
     gain: Q("1/m", gt=0)
@@ -160,6 +171,7 @@ class Sensor(Model):
 class Sensors(Model):
     load_cell: Sensor                               # full_scale in N
     lvdt: Sensor                                    # full_scale in m
+    pressure: Sensor                                # the two chamber transducers, full_scale in Pa
 
 
 class RtComputer(Model):
@@ -297,6 +309,7 @@ class Rig(Model):
     hla: Hla
     hydraulics: Hydraulics
     force_loop: ForceLoop
+    compensation: Compensation
     position_loop: PositionLoop
     sensors: Sensors
     rt_computer: RtComputer
@@ -335,13 +348,11 @@ class Rig(Model):
 # loading
 
 def read_toml(path: Path) -> dict[str, Any]:
+    """The one place a TOML file (rig, scenario, sweep, tolerances, runway, aircraft) is read: a file that is
+    missing, a folder, not UTF-8 or not TOML is a UserError naming it."""
+    text = read_text(path, "a TOML file")
     try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise UserError("file not found", file=str(path)) from None
-    except IsADirectoryError:
-        raise UserError("is a directory, expected a TOML file", file=str(path)) from None
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"not valid TOML: {exc}", file=str(path)) from None
 

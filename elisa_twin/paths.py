@@ -1,4 +1,5 @@
-"""Where the shipped data and the MJCF model live, from a checkout and from a wheel install."""
+"""Where the shipped data and the MJCF model live, from a checkout and from a wheel install; how a user's
+text file is read."""
 
 from __future__ import annotations
 
@@ -38,3 +39,18 @@ def resolve_data_file(ref: str | Path, folder: Path, kind: str) -> Path:
         known = ", ".join(shipped_names(folder)) or "none"
         raise UserError(f"unknown {kind} '{text}' (shipped: {known})")
     return path
+
+
+def read_text(path: str | Path, expected: str, encoding: str = "utf-8") -> str:
+    """The text of a user's file (TOML, CSV), or a UserError naming the file: not found, a folder, or not
+    UTF-8 text (binary bytes). `expected` says what the file should be ("a TOML file"). No newline
+    translation: the parsers see the bytes as they are."""
+    try:
+        return Path(path).read_bytes().decode(encoding)
+    except FileNotFoundError:
+        raise UserError("file not found", file=str(path)) from None
+    except IsADirectoryError:
+        raise UserError(f"is a directory, expected {expected}", file=str(path)) from None
+    except UnicodeDecodeError as exc:
+        raise UserError(f"not a UTF-8 text file (byte 0x{exc.object[exc.start]:02x} at offset {exc.start}), "
+                        f"expected {expected}", file=str(path)) from None

@@ -28,22 +28,27 @@ Each case writes `cases/<case_id>/` (a normal run folder); `sweep.parquet` has o
 (its swept values, in SI where the key has a unit, and its summary figures; wall-clock figures are
 left out so the table is deterministic) and `sweep.png` plots the figures against the swept keys.
 Re-running skips complete cases (summary.json of the same case present); a failed or crashed case
-is recorded with its error and retried on the next run.
+is recorded with its error and retried on the next run. The local pool's workers end with the sweep
+process however it ends (SIGKILL included); interrupted (Ctrl-C, SIGTERM), it stops them at once.
 """
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import itertools
 import json
 import math
 import multiprocessing
 import os
+import signal
 import sys
+import threading
 import time
 import traceback
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -56,6 +61,8 @@ from .params import read_toml
 
 RESERVED = {"scenario", "duration", "rerun", "grid", "zip", "random", "plot"}
 NON_DETERMINISTIC = {"wall_time_s", "realtime_factor"}
+PR_SET_PDEATHSIG = 1               # <linux/prctl.h>
+PARENT_POLL_S = 0.5                # the portable watch on the parent: how often it looks
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -167,9 +174,55 @@ def case_complete(out: Path, sets: dict) -> dict | None:
 
 
 # ---------------------------------------------------------------------------------------------------
+# the local pool's workers end with the sweep process
+
+def _end_with_parent(parent_pid: int) -> None:
+    """Pool initializer: end this worker when the sweep process that started it dies, however it dies
+    (SIGKILL included), instead of running on as an orphan. On Linux the kernel sends SIGTERM at the
+    parent's death; elsewhere a daemon thread watches the parent pid. A parent already gone before
+    this ran (the worker was re-parented) ends the worker at once."""
+    if not _kernel_signals_parent_death(signal.SIGTERM):
+        threading.Thread(target=_exit_when_orphaned, args=(parent_pid,), daemon=True,
+                         name="sweep-parent-watch").start()
+    if os.getppid() != parent_pid:
+        os._exit(1)
+
+
+def _kernel_signals_parent_death(sig: int) -> bool:
+    """Ask Linux to send `sig` to this process when its parent dies (prctl PR_SET_PDEATHSIG); False where
+    that is not available. The parent is the thread that spawned the worker: the sweep's main thread."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        return ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(sig), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _exit_when_orphaned(parent_pid: int, period_s: float = PARENT_POLL_S) -> None:
+    """The portable watch: poll the parent pid, which changes when the parent dies; then exit at once."""
+    while os.getppid() == parent_pid:
+        time.sleep(period_s)
+    os._exit(1)
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """End a local pool now: cancel the queued cases, SIGTERM the workers still running one and reap them
+    (`shutdown()` alone would wait for the running cases and start the queued ones)."""
+    workers = list((pool._processes or {}).values())    # no public way before Python 3.14's terminate_workers
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in workers:
+        proc.terminate()
+    for proc in workers:
+        proc.join(timeout=5.0)
+
+
+# ---------------------------------------------------------------------------------------------------
 
 def make_executor(workers: int | None, cluster: str | None):
-    """(executor, closer). A local process pool, or a Dask cluster through the Executor interface."""
+    """(executor, closer). A local process pool, or a Dask cluster through the Executor interface.
+
+    closer(abort=False) waits for the cases submitted; closer(abort=True) stops a local pool at once."""
     if cluster:
         try:
             from distributed import Client
@@ -179,11 +232,35 @@ def make_executor(workers: int | None, cluster: str | None):
             client = Client(cluster, timeout="10s")
         except (OSError, TimeoutError) as exc:
             raise UserError(f"cannot reach the Dask scheduler at {cluster}: {exc}", file="--cluster") from None
-        return client.get_executor(), client.close
+        return client.get_executor(), lambda abort=False: client.close()
     n = workers or os.cpu_count() or 1
     ctx = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=n, mp_context=ctx)
-    return pool, pool.shutdown
+    pool = ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_end_with_parent,
+                               initargs=(os.getpid(),))
+    return pool, lambda abort=False: _stop_pool(pool) if abort else pool.shutdown()
+
+
+@contextmanager
+def _executor(given: Executor | None, workers: int | None, cluster: str | None):
+    """The executor the cases run on: `given` as is (its owner closes it), else one of `make_executor`,
+    closed on the way out: after its cases, or at once when the sweep is interrupted (Ctrl-C, SIGTERM
+    raised as an exception by the CLI) or fails."""
+    if given is not None:
+        yield given
+        return
+    ex, close = make_executor(workers, cluster)
+    try:
+        yield ex
+    except BaseException:
+        close(abort=True)
+        raise
+    close()
+
+
+def _check_workers(workers) -> None:
+    """--workers: None (all cores) or an integer >= 1."""
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise UserError(f"must be an integer >= 1, got {workers!r}", file="--workers")
 
 
 def _si_value(key: str, value):
@@ -204,6 +281,7 @@ def _si_value(key: str, value):
 
 def sweep(path: str | Path, out: Path, workers: int | None = None, cluster: str | None = None,
           executor: Executor | None = None, progress: bool = True) -> dict:
+    _check_workers(workers)
     doc = load_sweep(path)
     scenario = doc["scenario"]
     if scenario.endswith(".toml") and not Path(scenario).is_absolute():
@@ -250,12 +328,10 @@ def sweep(path: str | Path, out: Path, workers: int | None = None, cluster: str 
             (out / "cases" / f"{ids[i]}.error.txt").unlink(missing_ok=True)
 
     if todo:
-        own = executor is None
-        ex, close = make_executor(workers, cluster) if own else (executor, None)
-        try:
+        crashed = []
+        with _executor(executor, workers, cluster) as ex:
             pending = {ex.submit(run_case, scenario, cases[i], duration, str(out / "cases" / ids[i]), rerun): i
                        for i in todo}
-            crashed = []
             for fut in as_completed(pending):
                 i = pending[fut]
                 try:
@@ -264,18 +340,13 @@ def sweep(path: str | Path, out: Path, workers: int | None = None, cluster: str 
                     crashed.append(i)
                 except Exception as exc:  # a worker lost on a cluster
                     report(i, {"error": f"{type(exc).__name__}: {exc}"})
-        finally:
-            if own and close is not None:
-                close()
         for i in crashed:                  # which case crashed the pool: rerun them one by one, alone
-            solo, close = make_executor(1, None)
-            try:
-                report(i, solo.submit(run_case, scenario, cases[i], duration, str(out / "cases" / ids[i]),
-                                      rerun).result())
-            except BrokenProcessPool:
-                report(i, {"error": "the worker process crashed (no Python exception)"})
-            finally:
-                close()
+            with _executor(None, 1, None) as solo:
+                try:
+                    report(i, solo.submit(run_case, scenario, cases[i], duration, str(out / "cases" / ids[i]),
+                                          rerun).result())
+                except BrokenProcessPool:
+                    report(i, {"error": "the worker process crashed (no Python exception)"})
 
     table = sweep_table(cases, ids, results)
     pq.write_table(table, out / "sweep.parquet")

@@ -8,7 +8,9 @@ fades). The viewer's process group is killed in all cases. The PNG is written to
 ``out_png`` and renamed.
 
 Needs Vulkan software rendering (Mesa lavapipe): Debian packages ``mesa-vulkan-drivers libvulkan1``. About
-3-5 s per snapshot on 2 CPU cores.
+3-5 s per snapshot on 2 CPU cores. Without them the viewer starts, answers once, and exits when it first
+draws ("Failed to get render context"): a viewer gone when a call to it fails is reported from its log
+(``ViewerCannotRender``, naming the packages), not as the call's "transport error".
 
 CLI (hooked into ``elisa-twin snapshot``)::
 
@@ -21,6 +23,7 @@ import argparse
 import io
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -31,10 +34,16 @@ from pathlib import Path
 from .layout import TIMELINE
 from .viewer import free_port, viewer_binary, wait_for_port
 
-__all__ = ["snapshot", "main_snapshot", "VULKAN_PACKAGES"]
+__all__ = ["snapshot", "main_snapshot", "VULKAN_PACKAGES", "ViewerCannotRender"]
 
 VULKAN_PACKAGES = "mesa-vulkan-drivers libvulkan1"
-_GPU_WORDS = ("adapter", "vulkan", "wgpu", "graphics", "gpu")
+_GPU_WORDS = ("adapter", "vulkan", "wgpu", "graphics", "gpu", "render context")
+_ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
+EXIT_GRACE_S = 2.0                 # a failed call to a crashing viewer comes just before its exit status
+
+
+class ViewerCannotRender(RuntimeError):
+    """The headless viewer has no usable renderer here: the Vulkan packages are missing (a setup to fix)."""
 
 
 def _log_tail(log_path: Path, n: int = 4000) -> str:
@@ -44,15 +53,34 @@ def _log_tail(log_path: Path, n: int = 4000) -> str:
         return ""
 
 
+def _log_reason(tail: str) -> str:
+    """The viewer's own words for its failure: its panic message, else its last log line (colours removed)."""
+    lines = [ln.strip() for ln in _ANSI.sub("", tail).splitlines() if ln.strip()]
+    panic = next((ln for ln in lines if "panicked at" in ln), None)
+    return (panic or (lines[-1] if lines else "no output"))[:200]
+
+
 def _viewer_failed(log_path: Path, what: str) -> RuntimeError:
+    """The error for a viewer that failed (`what`: "exited with status 102"), from its log: a
+    ViewerCannotRender when the log speaks of the GPU / renderer, else a RuntimeError."""
     tail = _log_tail(log_path)
     low = tail.lower()
+    reason = _log_reason(tail)
     if any(w in low for w in _GPU_WORDS) and ("panic" in low or "error" in low or "no " in low):
-        return RuntimeError(f"the headless rerun viewer {what}: no usable Vulkan adapter; install the Debian "
-                            f"packages {VULKAN_PACKAGES}")
-    last = next((ln.strip() for ln in reversed(tail.splitlines()) if ln.strip()), "no output")
-    return RuntimeError(f"the headless rerun viewer {what} ({last[:200]}); it needs Vulkan: Debian packages "
+        return ViewerCannotRender(f"the rerun viewer could not render headless: install the Debian packages "
+                                  f"{VULKAN_PACKAGES} (the viewer {what}: {reason})")
+    return RuntimeError(f"the headless rerun viewer {what} ({reason}); it needs Vulkan: Debian packages "
                         f"{VULKAN_PACKAGES}")
+
+
+def _viewer_gone(proc: subprocess.Popen, log_path: Path, grace_s: float = EXIT_GRACE_S) -> RuntimeError | None:
+    """After a failed call to the viewer: `_viewer_failed` if the viewer has exited or exits within grace_s,
+    else None (it is alive: the call's own error stands)."""
+    try:
+        proc.wait(timeout=grace_s)
+    except subprocess.TimeoutExpired:
+        return None
+    return _viewer_failed(log_path, f"exited with status {proc.returncode}")
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -83,7 +111,8 @@ def snapshot(recording_path, at_time_s: float, out_png, width: int = 1280, heigh
     """Render ``recording_path`` with its default blueprint at ``at_time_s`` on ``timeline`` to ``out_png``.
 
     Raises FileNotFoundError (no such recording), ValueError (bad time, outside the recording, or not a
-    recording), RuntimeError (one line: viewer binary missing, no Vulkan, viewer failed or timed out).
+    recording), ViewerCannotRender (no Vulkan), RuntimeError (one line: viewer binary missing, viewer failed
+    or timed out).
     Returns the path written.
     """
     rec_path = Path(recording_path)
@@ -139,8 +168,9 @@ def snapshot(recording_path, at_time_s: float, out_png, width: int = 1280, heigh
 
             try:
                 opened = client.open(str(rec_path.resolve()))
-            except Exception as err:  # noqa: BLE001 - the viewer's one-line reason
-                raise ValueError(f"the viewer cannot open {rec_path}: {str(err).splitlines()[0][:200]}") from None
+            except Exception as err:  # noqa: BLE001 - the viewer's one-line reason, unless it died
+                raise _viewer_gone(proc, log_path) or ValueError(
+                    f"the viewer cannot open {rec_path}: {str(err).splitlines()[0][:200]}") from None
             rec = None
             idle_since = None
             while True:
@@ -178,6 +208,9 @@ def snapshot(recording_path, at_time_s: float, out_png, width: int = 1280, heigh
                     break                              # not settled, but the last frame is the best we have
                 prev = png
                 time.sleep(0.3)
+        except ConnectionError as err:                 # a call while loading or rendering: did the viewer die?
+            raise _viewer_gone(proc, log_path) or RuntimeError(
+                f"the headless rerun viewer stopped answering: {str(err).splitlines()[0][:200]}") from None
         finally:
             _kill_group(proc)
 
@@ -211,7 +244,8 @@ def _seconds(text: str) -> float:
 
 def main_snapshot(argv: list[str] | None = None) -> int:
     """``elisa-twin snapshot RECORDING.rrd --at T --out FILE.png``: 0 on success, 2 on a usage error (missing
-    file, bad time), 1 if the viewer cannot render. Errors are one line on stderr."""
+    file, bad time) or a missing setup (no Vulkan: the packages to install), 1 if the viewer fails otherwise.
+    Errors are one line ``error: ...`` on stderr, as for every ``elisa-twin`` command."""
     prog = "elisa-twin snapshot"
     p = argparse.ArgumentParser(prog=prog, description="render a recording at one instant to a PNG (headless)")
     p.add_argument("recording", help="a recording.rrd")
@@ -226,7 +260,7 @@ def main_snapshot(argv: list[str] | None = None) -> int:
         return int(e.code or 0)
 
     def fail(code: int, msg: str) -> int:
-        print(f"{prog}: error: {msg}", file=sys.stderr)
+        print(f"error: {msg}", file=sys.stderr)
         return code
 
     try:
@@ -237,7 +271,7 @@ def main_snapshot(argv: list[str] | None = None) -> int:
         return fail(2, f"no such recording: {args.recording}")
     try:
         out = snapshot(args.recording, at, args.out, width=args.width, height=args.height, timeout_s=args.timeout)
-    except (FileNotFoundError, ValueError) as e:
+    except (FileNotFoundError, ValueError, ViewerCannotRender) as e:
         return fail(2, str(e))
     except RuntimeError as e:
         return fail(1, str(e))

@@ -2,10 +2,12 @@
 
 RT computer, every controller period T:
 
-    F_z  = A/D(load cell),  x = A/D(LVDT)                     sensors: second order + quantisation
+    F_z  = A/D(load cell),  x = A/D(LVDT),  p1, p2 = A/D(pressure transducers)
     u_p  = PositionLoop(x_set = -z_ref, x)                     Fig. 4, first order + saturation
-    u_f  = ForceLoop(F_cmd, F_z, bounds [-1, u_p])             eq. (1) with the dynamic saturation
-    u_v  = TransportDelay(u_f)                                  computation delay (§2.4)
+    u_c  = ActuatorCompensation(x, p1, p2)                     Fig. 5: velocity / acceleration
+                                                               compensation, dp feedback (0 when off)
+    u_f  = ForceLoop(F_cmd, F_z, bounds [-1 - u_c, u_p - u_c]) eq. (1); u_f + u_c within [-1, u_p]
+    u_v  = TransportDelay(u_f + u_c)                            computation delay (§2.4)
 
 Actuator, every base step: the servovalve, chamber pressures, by-pass and seal friction of eq. (5)
 integrated in compiled substeps (`actuators.hydraulics.hla_substeps`) with the rod-to-cylinder
@@ -13,8 +15,10 @@ extension and its rate from MuJoCo; the net force acts on the `hla_stroke` tendo
 rod, pushing the platform down). The cylinder body's own dynamics (eq. 6) and the attachments are
 MuJoCo bodies and joints, so x is the relative extension the kernel needs.
 
-`injection` (analyses only) adds a test signal to the valve command after the delay, breaking the
-loop at the valve input: the open-loop response is then L = -u_f / (u_f + d) (Fig. 10).
+`injection` (analyses only) adds a test signal d to the valve command after the delay. It enters where
+eq. (1)'s delayed output enters the plant (the compensations are part of the plant eq. (1) sees), so
+the force loop's open-loop response is L = -z^-n u_f / (z^-n u_f + d) (Fig. 10); `open_loop` replaces
+u_f by the hold command (the compensations stay on) for the plant measurement F_z / d.
 """
 
 from __future__ import annotations
@@ -27,6 +31,8 @@ from actuators.hydraulics import (
     OUT_P2,
     OUT_QBP,
     OUT_SPOOL,
+    S_P1,
+    S_P2,
     hla_substeps,
     initial_state,
     new_output,
@@ -39,6 +45,7 @@ from actuators.hydraulics.orifice import Orifice
 from actuators.hydraulics.seal_friction import SealFriction
 from actuators.hydraulics.servovalve import Servovalve
 
+from ..control.compensation import ActuatorCompensation, CompensationParams
 from ..control.force_loop import ForceLoop, ForceLoopGains
 from ..control.position_loop import PositionLoop, PositionLoopGains
 from ..control.sensors import Sensor, SensorParams
@@ -68,10 +75,21 @@ def force_loop_gains(rig: Rig) -> ForceLoopGains:
     return ForceLoopGains(**rig.force_loop.model_dump())
 
 
+def compensation_params(rig: Rig, params) -> CompensationParams:
+    """The rig's [compensation] with what the RT computer knows of the actuator (areas, valve rating)."""
+    sv, cyl = params.servovalve, params.cylinder
+    return CompensationParams(**rig.compensation.model_dump(), piston_area=cyl.piston_area,
+                              annulus_area=cyl.annulus_area, dead_volume_1=cyl.dead_volume_1,
+                              dead_volume_2=cyl.dead_volume_2, stroke=cyl.stroke, rated_flow=sv.rated_flow,
+                              land_pressure_drop=sv.rated_pressure_drop / 2.0,
+                              supply_pressure=params.supply_pressure, return_pressure=params.return_pressure)
+
+
 class ElectroHydraulicHla:
     #: extra signals this component records: name -> unit
     SIGNALS = {"p1": "Pa", "p2": "Pa", "bypass_flow": "m^3/s", "spool": "m", "valve_cmd": "-",
-               "position_bound": "-", "load_cell_meas": "N"}
+               "position_bound": "-", "load_cell_meas": "N", "force_loop_cmd": "-", "velocity_comp_cmd": "-",
+               "pressure_comp_cmd": "-", "actuator_velocity_meas": "m/s"}
 
     def __init__(self, rig: Rig, moving_weight: float):
         self.params = hla_params(rig)
@@ -86,6 +104,9 @@ class ElectroHydraulicHla:
         self.load_cell = Sensor(SensorParams(s.load_cell.bandwidth, s.load_cell.damping, s.load_cell.full_scale,
                                              s.load_cell.bits), dt)
         self.lvdt = Sensor(SensorParams(s.lvdt.bandwidth, s.lvdt.damping, s.lvdt.full_scale, s.lvdt.bits), dt)
+        self.comp = ActuatorCompensation(compensation_params(rig, self.params), T)
+        pressure = SensorParams(s.pressure.bandwidth, s.pressure.damping, s.pressure.full_scale, s.pressure.bits)
+        self.p1_sensor, self.p2_sensor = Sensor(pressure, dt), Sensor(pressure, dt)
         self.weight = moving_weight
         self.rod_weight = rig.hla.rod_mass * rig.simulation.gravity   # N, carried by the load cell at rest
         self.out = new_output()
@@ -111,14 +132,18 @@ class ElectroHydraulicHla:
         self.delay.reset(u_hold)
         self.load_cell.reset(f_lc)
         self.lvdt.reset(x0)
+        self.p1_sensor.reset(p1)
+        self.p2_sensor.reset(p2)
+        self.comp.reset(self.lvdt.sample(), p1 * self.comp.p.piston_area - p2 * self.comp.p.annulus_area)
         self._t = 0.0
 
     def control(self, t: float, force_cmd: float, z_ref: float, z_ref_rate: float, meas) -> None:
         f_z = self.load_cell.sample()
         x = self.lvdt.sample()
         u_pos = self.position_loop.step(-z_ref, x)
-        self.u_force = self.force_loop.step(force_cmd, f_z, -1.0, u_pos)
-        u = self.delay.push(self.u_force) if not self.open_loop else self.u_hold
+        u_c = self.comp.step(x, self.p1_sensor.sample(), self.p2_sensor.sample(), self.u_valve) if self.comp.p.active else 0.0
+        self.u_force = self.force_loop.step(force_cmd, f_z, -1.0 - u_c, u_pos - u_c)
+        u = self.delay.push((self.u_force if not self.open_loop else self.u_hold) + u_c)
         if self.injection is not None:
             u += self.injection(t)
         self.u_valve = min(max(u, -1.0), 1.0)
@@ -127,14 +152,18 @@ class ElectroHydraulicHla:
     def step(self, dt: float, meas) -> float:
         self.load_cell.advance(meas.load_cell_force)
         self.lvdt.advance(meas.hla_stroke)
+        if self.comp.p.active:
+            self.p1_sensor.advance(self.state[S_P1])
+            self.p2_sensor.advance(self.state[S_P2])
         hla_substeps(self.state, self.u_valve, meas.hla_stroke, meas.hla_stroke_rate, self.p, dt, self.n_sub, self.out)
         self.force = self.out[OUT_FORCE]
         return self.force
 
     def signal_values(self) -> tuple[float, ...]:
         o = self.out
+        c = self.comp
         return (o[OUT_P1], o[OUT_P2], o[OUT_QBP], o[OUT_SPOOL], self.u_valve, self.position_loop.u,
-                getattr(self, "_f_z", 0.0))
+                getattr(self, "_f_z", 0.0), self.u_force, c.u_velocity, c.u_pressure, c.velocity)
 
 
-__all__ = ["ElectroHydraulicHla", "hla_params", "force_loop_gains"]
+__all__ = ["ElectroHydraulicHla", "hla_params", "force_loop_gains", "compensation_params"]

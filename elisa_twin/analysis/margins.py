@@ -6,18 +6,20 @@ one tone per run from the same equilibrium (a stepped sine: raised-cosine fade-i
 periods, then the first harmonics fitted by least squares over whole periods). Two estimates of the
 loop transfer L(e^jwT) come out of it:
 
-- **open-loop composition** (`plant_frf` + `open_loop`): the loops are bypassed (`hla.open_loop`:
-  valve = u_hold + d) and the twin — servovalve, chambers, by-pass, seal friction, MuJoCo mechanics,
-  load cell and its A/D — gives the plant G = F_z / u_valve. Then
+- **open-loop composition** (`plant_frf` + `open_loop`): eq. (1) is bypassed (`hla.open_loop`:
+  valve = u_hold + d, plus the compensations when they are on) and the twin — servovalve, chambers,
+  by-pass, seal friction, MuJoCo mechanics, load cell and its A/D — gives the plant G = F_z / d. Then
 
       L = C(e^jwT) z^-n_d G,     C = K_0 [K_I T / (1 - z^-1) + K_P + K_D a (1 - z^-1) / (T (1 - (1 - a) z^-1))]
 
   with C the feedback part of eq. (1) as implemented (`frequency_response.force_controller_frf`; at a
   constant set the K_x term is zero) and n_d the RT computer's delay in periods;
 - **closed-loop injection** (`loop_frf_closed`): the loop stays closed and the tone d is added
-  after the delay. What reaches the valve is u_valve = u_f(k - n_d) + d, so the force-loop output
-  after the delay is u_f(k - n_d) = u_valve - d, derived from the recorded `valve_cmd` and the known
-  injection (no extra signal is needed), and L = -u_f(k - n_d) / u_valve = D / U_valve - 1.
+  after the delay, where eq. (1)'s delayed output u_f(k - n_d) enters the plant. The plant's input is
+  w = u_f(k - n_d) + d (u_f recorded as `force_loop_cmd`, delayed by n_d periods in the fit), and
+  L = -u_f(k - n_d) / w = D / W - 1. With Fig. 5's compensations on (`[compensation]`,
+  control/compensation.py) they are part of the plant eq. (1) sees: the valve then gets w plus the
+  compensation command, G = F_z / d is measured with them active, and L is eq. (1)'s loop around them.
 
 The twin is nonlinear (seal and strut friction, the turbulent by-pass, the valve's flow law), so G
 is a describing function at the valve amplitude of the test (`Excitation.amplitude`, 1 % of rated
@@ -149,14 +151,18 @@ class Excitation:
 class Measurement:
     freqs: np.ndarray           # Hz
     H: np.ndarray               # complex FRF (G, or L for the closed loop)
-    valve_amplitude: np.ndarray # measured first-harmonic amplitude of u_valve per tone
+    valve_amplitude: np.ndarray # first-harmonic amplitude of the plant input w per tone (= the valve's,
+                                # compensations off)
     operating_point: dict
     contact_lost: bool
 
 
 def _tone_worker(rig: Rig, force: float, closed: bool, tones: list, exc: Excitation) -> list:
-    """Run tones (index, f, injection amplitude) on one twin; returns (index, D, U_valve, F_z, contact_lost, op)."""
+    """Run tones (index, f, injection amplitude) on one twin; returns (index, D, W, F_z, contact_lost, op),
+    W the first harmonic of the plant's input: the injection (open loop) or eq. (1)'s delayed output plus
+    the injection (closed loop). With the compensations off W is the valve command's harmonic."""
     T = rig.simulation.controller_period
+    n_d = int(round(rig.rt_computer.transport_delay / T))
     sc = operating_point_scenario(force, 1.0, rig)
     twin = Twin(rig, sc)
     hla = twin.hla
@@ -175,10 +181,13 @@ def _tone_worker(rig: Rig, force: float, closed: bool, tones: list, exc: Excitat
         D = first_harmonic(t, d, f, t0, t1)
         U = first_harmonic(t, s["valve_cmd"], f, t0, t1)
         Y = first_harmonic(t, s["load_cell_meas"], f, t0, t1)
+        E = first_harmonic(t, s["force_loop_cmd"], f, t0, t1) * np.exp(-2j * np.pi * f * T * n_d)
         if np.max(np.abs(s["valve_cmd"])) >= 1.0:
             raise RuntimeError(f"the valve command saturated at {f:g} Hz: lower the excitation")
         op = {k: float(s[k][0]) for k in ("p1", "p2", "valve_cmd", "load_cell_meas", "tire_force", "shock_stroke")}
-        out.append((index, D, U, Y, bool(np.min(s["tire_force"]) <= 0.0), op))
+        # W: what enters the plant eq. (1) sees, its delayed output plus the injection (electrohydraulic_hla)
+        W = D if not closed else E + D
+        out.append((index, D, W, Y, bool(np.min(s["tire_force"]) <= 0.0), op))
     return out
 
 
@@ -215,7 +224,7 @@ def _operating_point(rig: Rig, force: float, op: dict, exc: Excitation, closed: 
 
 def plant_frf(rig: Rig, force: float = DEFAULT_FORCE, exc: Excitation = Excitation(), freqs=None,
               workers: int = 1) -> Measurement:
-    """The plant G = F_z / u_valve [N per unit valve command], loops bypassed, one tone at a time."""
+    """The plant G = F_z / d [N per unit valve command], eq. (1) bypassed, one tone at a time."""
     freqs = exc.freqs() if freqs is None else np.asarray(freqs, float)
     res = _run_tones(rig, force, False, freqs, np.full(freqs.size, exc.amplitude), exc, workers)
     G = np.array([Y / U for _, D, U, Y, _, _ in res])
@@ -225,7 +234,7 @@ def plant_frf(rig: Rig, force: float = DEFAULT_FORCE, exc: Excitation = Excitati
 
 def loop_frf_closed(rig: Rig, force: float = DEFAULT_FORCE, exc: Excitation = Excitation(), freqs=None,
                     L_guess=None, workers: int = 1, iterations: int = 2) -> Measurement:
-    """L measured on the closed loop: L = -u_f(k - n_d) / u_valve = D / U_valve - 1 (module docstring).
+    """L measured on the closed loop: L = -u_f(k - n_d) / w = D / W - 1 (module docstring).
 
     The injection is sized so that the valve amplitude is `exc.amplitude`, as in the open-loop
     measurement: first |1 + L_guess| times it (`L_guess` per frequency, e.g. the open-loop
@@ -388,7 +397,7 @@ def analyze_margins(rig: Rig, out_dir, force: float = DEFAULT_FORCE, exc: Excita
            "force_loop": _gains_dict(rig),
            "transport_delay_s": rig.rt_computer.transport_delay,
            "controller_period_s": rig.simulation.controller_period,
-           "method": "L = C z^-n G, G = F_z / u_valve measured open loop (stepped sine at the valve input); "
+           "method": "L = C z^-n G, G = F_z / d measured with eq. (1) bypassed (stepped sine at the valve input); "
                      "margins by python-control stability_margins on the FRD"}
     closed = None
     if check and m["gain_crossover_hz"]:
@@ -399,7 +408,7 @@ def analyze_margins(rig: Rig, out_dir, force: float = DEFAULT_FORCE, exc: Excita
         doc["closed_loop_check"] = {
             "gain_crossover_hz": f_gc, "phase_margin_deg": pm,
             "valve_amplitude": [float(x) for x in mc.valve_amplitude],
-            "method": "L = -u_f(k - n_d) / u_valve = D / U_valve - 1: the same tones injected after the delay "
+            "method": "L = -u_f(k - n_d) / w = D / W - 1, w = u_f(k - n_d) + d: the same tones injected after the delay "
                       "with the loop closed, sized (|1 + L|, then one correction) so the valve amplitude "
                       "matches the open-loop one",
             **compare_near_crossover(mc.freqs, L[sel], mc.H)}

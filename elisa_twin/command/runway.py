@@ -70,6 +70,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from ..errors import UserError
+from ..paths import read_text
 from ..schema import Model, Q
 
 __all__ = [
@@ -376,14 +377,7 @@ def read_profile_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     Raises UserError naming the file and the line for a bad file.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise UserError("file not found", file=str(path)) from None
-    except IsADirectoryError:
-        raise UserError("is a directory, expected a CSV profile", file=str(path)) from None
-    except UnicodeDecodeError:
-        raise UserError("not a text (UTF-8) CSV file", file=str(path)) from None
+    text = read_text(path, "a CSV profile", encoding="utf-8-sig")
     rows = list(csv.reader(text.splitlines()))
     # skip blank lines but keep line numbers
     numbered = [(i + 1, r) for i, r in enumerate(rows) if r and any(c.strip() for c in r)]

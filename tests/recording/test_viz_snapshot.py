@@ -116,10 +116,10 @@ def test_main_snapshot_exit_codes(sample_rrd, tmp_path, capsys):
     assert main_snapshot([str(sample_rrd), "--at", "two", "--out", str(out)]) == 2
     assert main_snapshot([str(sample_rrd), "--at", "-1", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 3 and all(line.startswith("elisa-twin snapshot: error: ") for line in err)
+    assert len(err) == 3 and all(line.startswith("error: ") for line in err)
     code = main_snapshot([str(sample_rrd), "--at", "99 s", "--out", str(out), "--width", "320", "--height", "200"])
     msg = capsys.readouterr().err
-    if code == 1 and VULKAN_PACKAGES in msg:
+    if code == 2 and VULKAN_PACKAGES in msg:
         pytest.skip(f"headless rerun viewer unavailable: {msg.strip()}")
     assert code == 2 and "outside" in msg and msg.count("\n") == 1
     assert not out.exists()

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import textwrap
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -13,7 +14,8 @@ import pytest
 
 from elisa_twin.cli import main
 from elisa_twin.loop import SIGNALS
-from elisa_twin.paths import RIGS_DIR, SCENARIOS_DIR
+from elisa_twin.params import load_rig
+from elisa_twin.paths import DATA_DIR, RIGS_DIR, SCENARIOS_DIR
 
 SHIPPED = sorted(RIGS_DIR.glob("*.toml")) + sorted(SCENARIOS_DIR.glob("*.toml"))
 STABLE = ["time", "phase", "force_cmd", "force_hla", "platform_z", "shock_stroke", "tire_force", "drum_speed",
@@ -31,6 +33,19 @@ def test_list_names_the_shipped_scenarios_and_rigs(capsys):
     out = capsys.readouterr().out
     for name in ("landing-dry-55", "sine-5kN-2Hz", "baseline", "six-disks"):
         assert name in out
+
+
+def test_list_describes_each_rig_by_its_hla_and_brake(capsys):
+    """`list` calls an actuator ideal only where its model is the ideal one; the baseline names its
+    electro-hydraulic HLA and its electromechanical brake."""
+    assert main(["list"]) == 0
+    lines = {ln.split()[0]: ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("  ")}
+    for path in RIGS_DIR.glob("*.toml"):
+        rig, line = load_rig(path.stem), lines[path.stem]
+        assert ("ideal HLA" in line) == (rig.hla.model == "ideal"), line
+        if rig.brake.model != "ideal":
+            assert "ideal brake" not in line and "and brake" not in line, line
+    assert "electro-hydraulic HLA" in lines["baseline"] and "electromechanical brake" in lines["baseline"]
 
 
 def test_run_writes_complete_outputs(tmp_path, capsys):
@@ -104,6 +119,83 @@ def test_bad_command_line_is_refused_in_one_line(args, needle, tmp_path):
     assert len(proc.stderr.strip().splitlines()) == 1
     assert needle in proc.stderr
     assert not (tmp_path / "out").exists()
+
+
+BINARY = b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\xff\xd8"    # the start of a PNG: not UTF-8 text
+
+
+@pytest.mark.parametrize("args,name", [
+    (["check"], "sc.toml"),
+    (["run"], "sc.toml"),
+    (["diff", "baseline"], "rig.toml"),
+    (["sweep"], "sw.toml"),
+    (["runway", "iri"], "profile.csv"),
+], ids=["check", "run", "diff-rig", "sweep", "runway-csv"])
+def test_a_binary_input_file_is_refused_in_one_line(args, name, tmp_path, capsys):
+    path = tmp_path / name
+    path.write_bytes(BINARY)
+    out = ["--out", str(tmp_path / "out")] if args[0] in ("run", "sweep") else []
+    assert main([*args, str(path), *out]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: {path}: not a UTF-8 text file"), err
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("workers", ["0", "-1"])
+def test_sweep_refuses_fewer_than_one_worker(workers, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["sweep", str(DATA_DIR / "sweeps" / "tiny-test.toml"), "--workers", workers, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: --workers: must be an integer >= 1"), err
+    assert not out.exists()
+
+
+# a rerun viewer without Vulkan: it listens, answers once, then panics on its first frame and exits 102
+CRASHING_VIEWER = """\
+    #!{python}
+    import socket, sys, time
+    server = socket.create_server(("127.0.0.1", int(sys.argv[sys.argv.index("--port") + 1])))
+    print("WARN egui_wgpu: Software rasterizer detected. backend: Gl", flush=True)
+    time.sleep(0.5)
+    print("thread 'main' panicked at 'Failed to get render context'", flush=True)
+    sys.exit(102)
+"""
+
+
+class _FirstCallOnlyViewerClient:
+    """rerun's ViewerClient against a viewer that dies after its first answer."""
+    opened: list[str] = []
+
+    @classmethod
+    def connect(cls, url):
+        return cls()
+
+    def get_state(self):
+        return None
+
+    def open(self, path):
+        self.opened.append(path)
+        raise ConnectionError("transport error")
+
+
+def test_snapshot_without_vulkan_names_the_debian_packages(tmp_path, monkeypatch, capsys):
+    viewer = tmp_path / "rerun"
+    viewer.write_text(textwrap.dedent(CRASHING_VIEWER.format(python=sys.executable)))
+    viewer.chmod(0o755)
+    monkeypatch.setattr("viz.snapshot.viewer_binary", lambda: str(viewer))
+    monkeypatch.setattr("rerun.experimental.ViewerClient", _FirstCallOnlyViewerClient)
+    monkeypatch.setattr(_FirstCallOnlyViewerClient, "opened", [])
+    rrd = tmp_path / "recording.rrd"
+    rrd.write_bytes(b"")
+    out = tmp_path / "snap.png"
+    assert main(["snapshot", str(rrd), "--at", "1", "--out", str(out), "--timeout", "20"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert err[0].startswith("error: the rerun viewer could not render headless: install the Debian packages "
+                             "mesa-vulkan-drivers libvulkan1 ("), err
+    assert "exited with status 102" in err[0] and "Failed to get render context" in err[0]
+    assert _FirstCallOnlyViewerClient.opened == [str(rrd.resolve())]     # the call that failed, as on a user's PC
+    assert not out.exists()
 
 
 def test_bad_scenario_file_names_file_and_key(tmp_path):

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import signal
 import subprocess
 import sys
 import time
@@ -14,7 +17,7 @@ import pytest
 from elisa_twin.cli import main
 from elisa_twin.compare import compare_runs
 from elisa_twin.run import run_scenario
-from elisa_twin.sweep import expand_cases, load_sweep, sweep
+from elisa_twin.sweep import _exit_when_orphaned, expand_cases, load_sweep, sweep
 
 SWEEP = """
 scenario = "sine-5kN-2Hz"
@@ -74,6 +77,107 @@ def test_killed_sweep_resumes_with_only_the_missing_cases(tmp_path):
     info = sweep(path, out, workers=2, progress=False)
     assert info["ran"] == 4 - done and info["failed"] == []
     assert pq.read_table(out / "sweep.parquet").column("status").to_pylist() == ["ok"] * 4
+
+
+def _proc_stat(pid: int) -> tuple[int, str, int] | None:
+    """(parent pid, state, start time) of a process from /proc/PID/stat, None once it is gone."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except (OSError, IndexError):
+        return None
+    return int(fields[1]), fields[0], int(fields[19])
+
+
+def _children(pid: int) -> dict[int, int]:
+    """{child pid: its start time} from every /proc/*/stat (/proc/PID/task/*/children needs a kernel option)."""
+    stats = {int(d): _proc_stat(int(d)) for d in os.listdir("/proc") if d.isdigit()}
+    return {child: st[2] for child, st in stats.items() if st is not None and st[0] == pid}
+
+
+def _running(children: dict[int, int]) -> list[int]:
+    """The children still alive: the same process (pid reuse aside), not a zombie."""
+    return [pid for pid, start in children.items()
+            if (st := _proc_stat(pid)) is not None and st[2] == start and st[1] != "Z"]
+
+
+def _gone_within(children: dict[int, int], seconds: float) -> list[int]:
+    """Wait up to `seconds` for the children to end; the ones still running (killed here, so that a failing
+    test leaves no process behind)."""
+    deadline = time.time() + seconds
+    while (left := _running(children)) and time.time() < deadline:
+        time.sleep(0.1)
+    for pid in left:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGKILL)
+    return left
+
+
+def _workers(children: dict[int, int]) -> list[int]:
+    """The pool's workers among `children` (the other one is multiprocessing's resource tracker)."""
+    def cmdline(pid):
+        try:
+            return Path(f"/proc/{pid}/cmdline").read_bytes()
+        except OSError:
+            return b""
+    return [pid for pid in children if b"--multiprocessing-fork" in cmdline(pid)]
+
+
+@pytest.fixture
+def busy_sweep(tmp_path):
+    """A `--workers 2` sweep subprocess of long cases, once both workers have started one: (the process, its
+    output folder, its children: the two workers and multiprocessing's resource tracker). Its stderr goes to
+    tmp_path / "stderr.txt" (a pipe would stay open, and a read block, as long as an orphaned worker lives).
+    Whatever the test, nothing of it is left running afterwards."""
+    if not sys.platform.startswith("linux"):
+        pytest.skip("reads /proc")
+    path = _write(tmp_path, SWEEP.replace('"0.6 s"', '"20 s"'))
+    out = tmp_path / "out"
+    with open(tmp_path / "stderr.txt", "w") as err:
+        proc = subprocess.Popen([sys.executable, "-m", "elisa_twin.cli", "sweep", str(path), "--out", str(out),
+                                 "--workers", "2", "--quiet"], stdout=subprocess.DEVNULL, stderr=err)
+    children: dict[int, int] = {}
+    try:
+        deadline = time.time() + 60
+        while len(_workers(children)) < 2 and time.time() < deadline and proc.poll() is None:
+            time.sleep(0.1)
+            children = _children(proc.pid)
+        assert len(_workers(children)) == 2, "the sweep did not start its two workers"
+        time.sleep(2.0)                                  # they import and start their first case
+        yield proc, out, children
+    finally:
+        proc.kill()
+        proc.wait()
+        _gone_within(children, 0.0)
+
+
+def test_the_workers_of_a_killed_sweep_end_with_it(busy_sweep):
+    proc, _, children = busy_sweep
+    proc.kill()
+    proc.wait()
+    assert _gone_within(children, 5.0) == []
+
+
+def test_sigterm_stops_the_sweep_and_its_workers_cleanly(busy_sweep, tmp_path):
+    proc, out, children = busy_sweep
+    proc.terminate()
+    code = proc.wait(timeout=20)
+    assert _gone_within(children, 5.0) == []
+    assert code == 143
+    # one line, and no "leaked semaphore objects" warning of multiprocessing's resource tracker
+    assert (tmp_path / "stderr.txt").read_text().strip().splitlines() == ["error: terminated; nothing was written"]
+    assert sorted(p.name for p in out.iterdir()) == ["cases"] and not list((out / "cases").iterdir())
+
+
+def test_the_portable_parent_watch_exits_once_the_parent_pid_changes(monkeypatch):
+    parents = iter([4242, 4242, 1])                      # re-parented to init after two looks
+
+    def exit_(code):
+        raise SystemExit(code)
+
+    monkeypatch.setattr(os, "getppid", lambda: next(parents))
+    monkeypatch.setattr(os, "_exit", exit_)
+    with pytest.raises(SystemExit):
+        _exit_when_orphaned(4242, period_s=0.0)
 
 
 def test_a_failing_case_is_recorded_and_the_others_go_on(tmp_path):
