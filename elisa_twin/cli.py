@@ -59,7 +59,6 @@ def sigterm_unwinds():
 
 def _cmd_run(args) -> int:
     from .run import parse_set, run_scenario
-    from .units import to_si
     if args.rerun_only:
         from .recording import rebuild_recording
         path = rebuild_recording(Path(args.rerun_only), camera=args.camera_frames)
@@ -68,15 +67,7 @@ def _cmd_run(args) -> int:
     if not args.scenario:
         raise UserError("give a SCENARIO (or --rerun-only RUNDIR)")
     sets = parse_set(args.set or [])
-    duration = None
-    if args.duration is not None:
-        try:
-            text = args.duration.strip()
-            duration = to_si(float(text) if text.replace(".", "", 1).isdigit() else text, "s")
-        except ValueError as exc:
-            raise UserError(str(exc), file="--duration") from None
-        if duration <= 0:
-            raise UserError("must be positive", file="--duration")
+    duration = _duration(args.duration)
     name = Path(args.scenario).stem if args.scenario.endswith(".toml") else args.scenario
     out = Path(args.out) if args.out else Path("runs") / name
     live = None
@@ -135,10 +126,24 @@ def _cmd_check(args) -> int:
     return 2 if failed else 0
 
 
+def _duration(text: str | None) -> float | None:
+    """--duration: seconds as a bare number ("5") or with a unit ("5 s", "500 ms"); None: the scenario's."""
+    from .units import to_si
+    if text is None:
+        return None
+    try:
+        text = text.strip()
+        duration = to_si(float(text) if text.replace(".", "", 1).isdigit() else text, "s")
+    except ValueError as exc:
+        raise UserError(str(exc), file="--duration") from None
+    if not duration > 0:
+        raise UserError("must be positive", file="--duration")
+    return duration
+
+
 def _cmd_bench(args) -> int:
     from .bench import benchmark
-    from .units import to_si
-    figures = benchmark(duration=to_si(args.duration, "s") if args.duration else None)
+    figures = benchmark(duration=_duration(args.duration))
     print(json.dumps(figures, indent=2) if args.json else "\n".join(f"{k:<34} {v}" for k, v in figures.items()))
     return 0
 

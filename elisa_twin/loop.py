@@ -249,6 +249,8 @@ class Twin:
         self.antiskid.reset()
         self.drive.reset()
         self.sequencer.reset()
+        if self.generator is not None:
+            self.generator.reset()          # its touchdown state is set by the sequencer; until then: as built
 
         n_steps = int(round(duration / dt))
         n_rows = n_steps // n_rec + 1

@@ -43,7 +43,8 @@ from ._validation import check_type
 __all__ = [
     "N_EMA", "BRK_S_X_EB", "BRK_S_V_EB", "BRK_N_STACK_STATE",
     "BRK_O_FN", "BRK_O_FN_MEAN", "BRK_O_X_EB", "BRK_O_V_EB", "BRK_O_FORCE", "BRK_O_IQ",
-    "BRK_O_SPEED", "BRK_O_F_MEAS", "BRK_N_OUT", "BrakeParams", "brake_step", "EBrake",
+    "BRK_O_SPEED", "BRK_O_F_MEAS", "BRK_N_OUT", "BrakeParams", "brake_step", "brake_step_each", "emas_identical",
+    "EBrake",
 ]
 
 N_EMA = 4
@@ -99,9 +100,44 @@ class BrakeParams:
 
 
 @njit(cache=True)
-def brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, out):
-    """Advance the four EMAs and the disks over one base step dt [s] (n_sub RK4 substeps)."""
+def emas_identical(ema_states, force_cmd, p_ema):
+    """True when the four EMAs have equal parameters, states and commands (bit for bit): their
+    trajectories are then equal too, and one integration serves all four (`brake_step`)."""
     ne = ema_states.shape[0]
+    for e in range(1, ne):
+        if force_cmd[e] != force_cmd[0]:
+            return False
+        for k in range(p_ema.shape[1]):
+            if p_ema[e, k] != p_ema[0, k]:
+                return False
+        for k in range(ema_states.shape[1]):
+            if ema_states[e, k] != ema_states[0, k]:
+                return False
+    return True
+
+
+@njit(cache=True)
+def brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, out):
+    """Advance the four EMAs and the disks over one base step dt [s] (n_sub RK4 substeps).
+
+    While the EMAs are identical (`emas_identical`: the baseline before any per-EMA difference such as
+    a gap or a fault) only EMA 0 is integrated and its state copied to the others at the end; the
+    clamp force is still the sum of the four pad forces in the same order, so the result is bit for bit
+    that of integrating all four (`brake_step_each`, tests/ema). Any difference falls back to four
+    integrations. The four identical EMAs cost 45 us per base step, one 9 us (issue 12)."""
+    _brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, out, True)
+
+
+@njit(cache=True)
+def brake_step_each(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, out):
+    """`brake_step` integrating every EMA, identical or not (the reference of the shared path)."""
+    _brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, out, False)
+
+
+@njit(cache=True)
+def _brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, out, share):
+    ne = ema_states.shape[0]
+    ni = 1 if share and emas_identical(ema_states, force_cmd, p_ema) else ne    # EMAs integrated
     nc = EMA_N_CONT
     h = dt / n_sub
     y0 = np.empty((ne, nc))
@@ -112,73 +148,74 @@ def brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, ou
     k4 = np.empty((ne, nc))
     vp = np.empty((ne, 3))
     fe = np.empty(ne)
+    fi = np.empty(ne)
     f_acc = 0.0
     for j in range(n_sub):
-        for e in range(ne):
+        for e in range(ni):
             _ema_controls(ema_states[e], force_cmd[e], MODE_FORCE, p_ema[e], h, vp[e])
             for k in range(nc):
                 y0[e, k] = ema_states[e, k]
         x0 = stack_state[BRK_S_X_EB]
         v0 = stack_state[BRK_S_V_EB]
         # stage 1
-        fn = 0.0
-        for e in range(ne):
-            f, _ = _ema_rhs(y0[e], vp[e], x0, v0, p_ema[e], False, k1[e])
-            fn += f
+        for e in range(ni):
+            fi[e], _ = _ema_rhs(y0[e], vp[e], x0, v0, p_ema[e], False, k1[e])
+        fn = _pad_sum(fi, ni, ne)
         fn1 = fn
         kx1 = v0
         kv1 = st.stack_acceleration(fn, x0, v0, p_stack)
         # stage 2
         xs = x0 + 0.5 * h * kx1
         vs = v0 + 0.5 * h * kv1
-        fn = 0.0
-        for e in range(ne):
+        for e in range(ni):
             for k in range(nc):
                 yt[e, k] = y0[e, k] + 0.5 * h * k1[e, k]
-            f, _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k2[e])
-            fn += f
+            fi[e], _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k2[e])
+        fn = _pad_sum(fi, ni, ne)
         fn2 = fn
         kx2 = vs
         kv2 = st.stack_acceleration(fn, xs, vs, p_stack)
         # stage 3
         xs = x0 + 0.5 * h * kx2
         vs = v0 + 0.5 * h * kv2
-        fn = 0.0
-        for e in range(ne):
+        for e in range(ni):
             for k in range(nc):
                 yt[e, k] = y0[e, k] + 0.5 * h * k2[e, k]
-            f, _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k3[e])
-            fn += f
+            fi[e], _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k3[e])
+        fn = _pad_sum(fi, ni, ne)
         fn3 = fn
         kx3 = vs
         kv3 = st.stack_acceleration(fn, xs, vs, p_stack)
         # stage 4
         xs = x0 + h * kx3
         vs = v0 + h * kv3
-        fn = 0.0
-        for e in range(ne):
+        for e in range(ni):
             for k in range(nc):
                 yt[e, k] = y0[e, k] + h * k3[e, k]
-            f, _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k4[e])
-            fn += f
+            fi[e], _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k4[e])
+        fn = _pad_sum(fi, ni, ne)
         fn4 = fn
         kx4 = vs
         kv4 = st.stack_acceleration(fn, xs, vs, p_stack)
         # update
         c = h / 6.0
-        for e in range(ne):
+        for e in range(ni):
             for k in range(nc):
                 ema_states[e, k] = y0[e, k] + c * (k1[e, k] + 2.0 * k2[e, k] + 2.0 * k3[e, k] + k4[e, k])
             ema_states[e, EMA_S_TICK] += 1.0                # substep counter
         stack_state[BRK_S_X_EB] = x0 + c * (kx1 + 2.0 * kx2 + 2.0 * kx3 + kx4)
         stack_state[BRK_S_V_EB] = v0 + c * (kv1 + 2.0 * kv2 + 2.0 * kv3 + kv4)
         f_acc += (fn1 + 2.0 * fn2 + 2.0 * fn3 + fn4) / 6.0
+    for e in range(ni, ne):                                  # identical: the others follow EMA 0
+        for k in range(ema_states.shape[1]):
+            ema_states[e, k] = ema_states[0, k]
     x_eb = stack_state[BRK_S_X_EB]
     v_eb = stack_state[BRK_S_V_EB]
     eo = np.zeros(EMA_N_OUT)
     fn = 0.0
     for e in range(ne):
-        _ema_outputs(ema_states[e], p_ema[e], x_eb, v_eb, 0.0, 0.0, eo)
+        if e < ni:
+            _ema_outputs(ema_states[e], p_ema[e], x_eb, v_eb, 0.0, 0.0, eo)
         fe[e] = eo[EMA_O_FORCE]
         fn += fe[e]
         out[BRK_O_FORCE + e] = eo[EMA_O_FORCE]
@@ -189,6 +226,15 @@ def brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, ou
     out[BRK_O_FN_MEAN] = f_acc / n_sub
     out[BRK_O_X_EB] = x_eb
     out[BRK_O_V_EB] = v_eb
+
+
+@njit(cache=True)
+def _pad_sum(fi, ni, ne):
+    """F_n = F_1 + ... + F_ne in EMA order; with one EMA integrated (ni = 1) its force stands for all."""
+    fn = 0.0
+    for e in range(ne):
+        fn += fi[e if e < ni else 0]
+    return fn
 
 
 class EBrake:

@@ -192,3 +192,32 @@ def test_actuators_import_no_mujoco_or_twin():
             "print(bad); sys.exit(1 if bad else 0)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+@pytest.mark.parametrize("gaps", [None, (0.5e-3, 0.5e-3, 0.7e-3, 0.5e-3)])
+def test_identical_emas_integrated_once_are_bit_identical_to_four(gaps):
+    """brake_step integrates EMA 0 alone while the four are identical (parameters, states, commands) and
+    copies it: engagement, a command step and a release give bit for bit what four integrations give
+    (brake_step_each). With one EMA's gap different the guard falls back to four, still equal."""
+    from dataclasses import replace
+
+    from actuators.ema.brake import brake_step, brake_step_each, emas_identical
+    params = BrakeParams.baseline()
+    if gaps is not None:
+        params = replace(params, emas=tuple(replace(e, pad=replace(e.pad, gap=g)) for e, g in zip(params.emas, gaps)))
+    br = EBrake(params)
+    runs = []
+    for kernel in (brake_step, brake_step_each):
+        s, x = br.initial_state()
+        out = np.zeros(BRK_N_OUT)
+        hist = []
+        for k in range(3000):                       # 0.3 s: engage at 6 kN, step to 9 kN, release
+            cmd = 6e3 if k < 1500 else (9e3 if k < 2500 else 0.0)
+            kernel(s, x, np.full(N_EMA, cmd), br.p_ema, br.p_stack, DT, N_SUB, out)
+            hist.append(out.copy())
+        runs.append((np.array(hist), s.copy(), x.copy()))
+        if gaps is None:
+            assert emas_identical(s, np.full(N_EMA, 0.0), br.p_ema)
+    (h1, s1, x1), (h2, s2, x2) = runs
+    assert h1[:, BRK_O_FN].max() > 20e3              # the brake did clamp
+    assert np.array_equal(h1, h2) and np.array_equal(s1, s2) and np.array_equal(x1, x2)

@@ -110,6 +110,8 @@ def test_bad_rig_variant_is_refused_in_one_line(case, tmp_path):
     (["run", "sine-5kN-2Hz", "--set", "simulation.timestep=3e-4", "--set", "simulation.controller_period=1e-3"],
      "integer multiple"),
     (["run", "sine-5kN-2Hz", "--duration", "5 m"], "--duration"),
+    (["bench", "--duration", "5 m"], "--duration"),
+    (["bench", "--duration", "-1"], "--duration"),
     (["check", "missing.toml"], "missing.toml: file not found"),
 ])
 def test_bad_command_line_is_refused_in_one_line(args, needle, tmp_path):

@@ -16,6 +16,20 @@ def test_identical_inputs_give_bit_identical_parquet(tmp_path):
     assert (a / "params.resolved.toml").read_bytes() == (b / "params.resolved.toml").read_bytes()
 
 
+def test_a_reused_twin_repeats_its_run_bit_for_bit():
+    """Twin.run twice on one Twin (aircraft model, touchdown at 1.83 s, braking not reached): every signal
+    equal, the aircraft-model generator's included (it is reset with the run, not left at the last
+    run's end state until the next touchdown)."""
+    from elisa_twin.loop import Twin
+    inputs = resolve_inputs("landing-dry-55")
+    twin = Twin(inputs.rig, inputs.scenario)
+    first = twin.run(duration=2.2, progress=False).signals
+    second = twin.run(duration=2.2, progress=False).signals
+    assert "aircraft_speed" in first
+    for name in first:
+        assert np.array_equal(first[name], second[name]), name
+
+
 def test_rerun_from_resolved_parameters_is_exact(tmp_path):
     run_scenario("sine-5kN-2Hz", tmp_path / "a", duration=2.0, rerun=False, progress=False,
                  sets={"tire.stiffness": "1.5 MN/m"})
