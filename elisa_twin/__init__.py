@@ -1,0 +1,22 @@
+"""elisa_twin: a digital twin of the E-LISA landing-gear iron bird (De Martin, Jacazio, Sorli, Aerospace 2022).
+
+    import elisa_twin as et
+    r = et.run("landing-dry-55")          # a Run: .signals (pyarrow), .summary, .events, .params
+    r.plot().savefig("landing.png")       # the default views, no viewer needed
+    r.save("runs/landing")                # the CLI's four files; et.Run.load("runs/landing")
+
+`load_rig`, `load_scenario` and the analyses (`elisa_twin.analysis`) are the other entry points; the
+`elisa-twin` command line is a thin layer over the same functions.
+"""
+
+from importlib import metadata as _metadata
+
+from . import run as _run_module  # noqa: F401 - loaded first, so that `run` below stays the function
+from .api import Run, load_rig, load_scenario, plot_signals, run
+
+try:
+    __version__ = _metadata.version("elisa-twin")
+except _metadata.PackageNotFoundError:      # a checkout that is not installed
+    __version__ = "0+unknown"
+
+__all__ = ["run", "Run", "load_rig", "load_scenario", "plot_signals", "__version__"]

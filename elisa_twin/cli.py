@@ -10,6 +10,7 @@
     elisa-twin runway iri PROFILE.csv [--json] [--segment M] [--plot FILE.png]
     elisa-twin analyze margins | closed-loop | loop-design | capability | gear-response [...]
     elisa-twin snapshot RECORDING.rrd --at T --out FILE.png
+    elisa-twin plot RUN_DIR [--signals a,b] [--t T0,T1] [--out FILE.png]
 
 Bad input is reported as one line `error: <file>: key '<key>': <reason>` with exit code 2. Interrupted
 (Ctrl-C), a command says so in one line, exit code 130; a sweep stopped with SIGTERM likewise, exit code 143.
@@ -178,6 +179,27 @@ def _cmd_compare(args) -> int:
     return 0 if report["ok"] else 1
 
 
+def _cmd_plot(args) -> int:
+    from .api import Run
+    run = Run.load(args.run_dir)
+    names = [n.strip() for n in args.signals.split(",") if n.strip()] if args.signals else None
+    out = Path(args.out) if args.out else Path(args.run_dir) / "signals.png"
+    if out.suffix.lower() != ".png":
+        raise UserError("must name a .png file", file="--out")
+    t = None
+    if args.t:
+        try:
+            t0, t1 = (float(x) for x in args.t.split(","))
+        except ValueError:
+            raise UserError(f"expected T0,T1 in seconds, got {args.t!r}", file="--t") from None
+        t = (t0, t1)
+    fig = run.plot(names, t=t)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    print(f"wrote {out}")
+    return 0
+
+
 def _cmd_runway(args) -> int:
     if not args.rest or args.rest[0] != "iri":
         raise UserError("usage: elisa-twin runway iri PROFILE.csv [--json] [--segment M] [--plot FILE.png]")
@@ -215,6 +237,8 @@ def _cmd_snapshot(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="elisa-twin", description="Digital twin of the E-LISA landing-gear iron bird")
+    from . import __version__
+    p.add_argument("--version", action="version", version=f"elisa-twin {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a scenario and write its outputs")
     r.add_argument("scenario", nargs="?", help="shipped scenario name, a scenario .toml, or a run's params.resolved.toml")
@@ -253,6 +277,12 @@ def build_parser() -> argparse.ArgumentParser:
     cp.add_argument("--tolerances", help="TOML file of per-signal tolerances")
     cp.add_argument("--out", help="folder for compare.json and overlay plots")
     cp.set_defaults(func=_cmd_compare)
+    pl = sub.add_parser("plot", help="a run's default views (or --signals) as a PNG, without a viewer")
+    pl.add_argument("run_dir")
+    pl.add_argument("--signals", help="comma-separated signal names, one panel each (default: the default views)")
+    pl.add_argument("--t", help="time window T0,T1 in seconds")
+    pl.add_argument("--out", help="PNG file (default RUN_DIR/signals.png)")
+    pl.set_defaults(func=_cmd_plot)
     rw = sub.add_parser("runway", help="runway tools: `runway iri PROFILE.csv` (International Roughness Index)")
     rw.add_argument("rest", nargs=argparse.REMAINDER)
     rw.set_defaults(func=_cmd_runway)

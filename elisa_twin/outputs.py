@@ -117,8 +117,9 @@ def prepare_out_dir(out: Path) -> None:
 
 
 def write_run(out: Path, result: RunResult, summary: dict, resolved: dict, model=None, rerun: bool = True,
-              recording_id: str = "run", camera: bool = False) -> None:
-    """Write all outputs into `out` atomically (temporary folder, then rename)."""
+              recording_id: str = "run", camera: bool = False, recording: Path | None = None) -> None:
+    """Write all outputs into `out` atomically (temporary folder, then rename). The recording is made
+    from `model` and the result's poses, or copied from `recording` (a loaded run's)."""
     out = Path(out)
     prepare_out_dir(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -129,7 +130,9 @@ def write_run(out: Path, result: RunResult, summary: dict, resolved: dict, model
     try:
         write_parquet(result, tmp / "signals.parquet")
         (tmp / "params.resolved.toml").write_text(tomli_w.dumps(resolved))
-        if rerun and model is not None:
+        if rerun and recording is not None:
+            shutil.copy2(recording, tmp / "recording.rrd")
+        elif rerun and model is not None:
             from .recording import write_run_recording
             write_run_recording(tmp / "recording.rrd", model, result.signals, result.units, result.pose_times,
                                 result.poses, recording_id, camera=camera)

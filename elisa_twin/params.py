@@ -337,6 +337,10 @@ class Rig(Model):
             raise ValueError("hydraulics.cylinder.rod_diameter must be smaller than hla.bore_diameter")
         return self
 
+    def diff(self, other: "Rig") -> list[tuple[str, Any, Any, str]]:
+        """(dotted key, value here, value in `other`, SI unit) for every parameter that differs."""
+        return diff_rigs(self, other)
+
     @property
     def equivalent_inertia(self) -> float:
         """Drum inertia plus the geared disks, I_drum + r^2 N I_disk [kg m^2]."""

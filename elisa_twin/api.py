@@ -1,0 +1,205 @@
+"""The Python API (issue 14): load rigs and scenarios, run, inspect, plot, save, compare.
+
+    import elisa_twin as et
+    r = et.run("sine-5kN-2Hz", duration=1.0, set={"tire.stiffness": "1.5 MN/m"})
+    r.summary["peak_tire_force_n"]; r.signals.to_pandas(); r.plot().savefig("run.png")
+    r.save("runs/sine"); et.Run.load("runs/sine").compare(r)
+
+The CLI (`elisa-twin run`, `plot`, `compare`) goes through the same functions: `resolve_inputs` and
+`simulate` (run.py), `write_run` (outputs.py), `compare_signals` (compare.py), `plot_signals` here.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .errors import UserError
+from .params import Rig
+from .params import load_rig as _load_rig
+from .scenario import Scenario
+from .scenario import load_scenario as _load_scenario
+
+__all__ = ["load_rig", "load_scenario", "run", "Run", "plot_signals"]
+
+
+def load_rig(name_or_path: str | Path, set: dict[str, Any] | None = None) -> Rig:  # noqa: A002 - the CLI's word
+    """A rig by shipped name ("baseline", "six-disks") or path, with dotted-key overrides
+    (`set={"drum.diameter": "2.2 m"}`). `rig.diff(other)` lists the parameters that differ."""
+    return _load_rig(name_or_path, set)
+
+
+def load_scenario(name_or_path: str | Path, set: dict[str, Any] | None = None) -> Scenario:  # noqa: A002
+    """A scenario by shipped name ("landing-dry-55") or path, with dotted scenario-key overrides
+    (`set={"surface": "wet_asphalt"}`, without the CLI's `scenario.` prefix)."""
+    return _load_scenario(name_or_path, set)[0]
+
+
+def run(scenario: str | Path, *, rig: str | Path | None = None, set: dict[str, Any] | None = None,  # noqa: A002
+        duration: float | None = None, progress: bool = True) -> "Run":
+    """Simulate a scenario (shipped name, path, or a run's params.resolved.toml) on its rig, or on `rig`
+    (a shipped name or path); `set` overrides rig keys ("tire.stiffness") and scenario keys
+    ("scenario.surface") as `elisa-twin run --set` does; `duration` [s] cuts the run short."""
+    from .run import resolve_inputs, simulate
+    sets = dict(set or {})
+    if rig is not None:
+        sets["scenario.rig"] = str(rig)
+    if duration is not None and not (isinstance(duration, (int, float)) and np.isfinite(duration) and duration > 0):
+        raise UserError(f"must be a positive number of seconds, got {duration!r}", key="duration")
+    inputs = resolve_inputs(scenario, sets)
+    twin, result, summary = simulate(inputs, duration=duration, progress=progress)
+    from .outputs import signals_table
+    return Run(signals_table(result), summary, inputs.resolved, _result=result, _model=twin.model,
+               _recording_id=f"{inputs.scenario.name}-{inputs.sha256[:12]}")
+
+
+class Run:
+    """One run: `signals` (a pyarrow Table, one column per signal, its SI unit in the field metadata),
+    `summary` (dict: peaks, tracking, events, versions), `events` (name -> time [s]), `params` (the
+    resolved rig and scenario, as written to params.resolved.toml)."""
+
+    def __init__(self, signals: pa.Table, summary: dict, params: dict, *, _result=None, _model=None,
+                 _recording_id: str = "run", _source: Path | None = None):
+        self.signals = signals
+        self.summary = summary
+        self.params = params
+        self._result, self._model, self._recording_id, self._source = _result, _model, _recording_id, _source
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (f"<Run {s.get('scenario', '?')} on {s.get('rig', '?')}: {s.get('sim_time_s', 0):g} s simulated, "
+                f"{self.signals.num_columns} signals, peak tire force {s.get('peak_tire_force_n', float('nan')):.0f} N>")
+
+    @property
+    def events(self) -> dict[str, float]:
+        return dict(self.summary.get("events_s", {}))
+
+    @property
+    def units(self) -> dict[str, str]:
+        return {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in self.signals.schema}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """One signal as a numpy array: `run["force_hla"]`."""
+        if name not in self.signals.column_names:
+            raise KeyError(f"no signal {name!r} (signals: {', '.join(self.signals.column_names[:8])}, ...)")
+        return self.signals.column(name).to_numpy()
+
+    def to_pandas(self):
+        return self.signals.to_pandas()
+
+    def to_polars(self):
+        import polars as pl
+        return pl.from_arrow(self.signals)
+
+    # ---- files ---------------------------------------------------------------------------------
+    def save(self, out_dir: str | Path, rerun: bool = True) -> Path:
+        """Write the CLI's four files (signals.parquet, summary.json, params.resolved.toml, recording.rrd)
+        into `out_dir`, atomically. A loaded run copies its recording when it has one."""
+        from .loop import RunResult
+        from .outputs import write_run
+        out = Path(out_dir)
+        result = self._result
+        if result is None:                 # a loaded run: its signals as recorded
+            result = RunResult(signals={n: self[n] for n in self.signals.column_names}, units=self.units,
+                               pose_times=np.zeros(0), poses={}, events=self.events,
+                               sim_time=float(self.summary.get("sim_time_s", 0.0)),
+                               wall_time=float(self.summary.get("wall_time_s", 0.0)),
+                               steps=int(self.summary.get("base_steps", 0)))
+        rec = self._source / "recording.rrd" if self._source is not None else None
+        write_run(out, result, self.summary, self.params, model=self._model, rerun=rerun,
+                  recording_id=self._recording_id, recording=rec if rec is not None and rec.is_file() else None)
+        return out
+
+    @classmethod
+    def load(cls, run_dir: str | Path) -> "Run":
+        """A run folder written by `elisa-twin run` or `Run.save`."""
+        import tomllib
+        run_dir = Path(run_dir)
+        sig = run_dir / "signals.parquet"
+        if not sig.is_file():
+            raise UserError("not a run folder (no signals.parquet)", file=str(run_dir))
+        summary_path, params_path = run_dir / "summary.json", run_dir / "params.resolved.toml"
+        summary = json.loads(summary_path.read_text()) if summary_path.is_file() else {}
+        params = tomllib.loads(params_path.read_text()) if params_path.is_file() else {}
+        return cls(pq.read_table(sig), summary, params, _source=run_dir)
+
+    # ---- looking at it -------------------------------------------------------------------------
+    def plot(self, signals: list[str] | None = None, *, t: tuple[float, float] | None = None):
+        """A matplotlib Figure: the recording's default views (force, pressures, speeds, slip and mu,
+        brake, EMA currents; those the run has), or one panel per name in `signals`; `t` = (t0, t1) [s]."""
+        return plot_signals(self.signals, signals, t=t, title=self._title())
+
+    def _title(self) -> str:
+        s = self.summary
+        return f"{s.get('scenario', 'run')} on {s.get('rig', '?')}"
+
+    def show(self) -> None:
+        """Open the run's recording in the rerun viewer (inline in a notebook with rerun-notebook)."""
+        import tempfile
+
+        import rerun as rr
+        rec = self._source / "recording.rrd" if self._source is not None else None
+        if rec is None or not rec.is_file():
+            rec = self.save(Path(tempfile.mkdtemp(prefix="elisa-run-")) / "run") / "recording.rrd"
+        try:
+            from IPython import get_ipython
+            in_notebook = get_ipython() is not None
+        except ImportError:
+            in_notebook = False
+        if in_notebook:
+            rr.notebook_show(rr.recording.load_recording(str(rec)))       # needs rerun-notebook
+        else:
+            import subprocess
+            import sys
+            subprocess.Popen([sys.executable, "-m", "rerun", str(rec)])
+
+    def compare(self, other: "Run", tolerances: str | Path | None = None) -> dict:
+        """Signal-by-signal comparison with `other` (this run is the reference), as `elisa-twin compare`:
+        the report dict, `report["ok"]` False when a tolerance (TOML file, compare.py format) is exceeded."""
+        from .compare import compare_signals, load_tolerances
+        a = {n: self.signals.column(n).to_numpy() for n in self.signals.column_names}
+        b = {n: other.signals.column(n).to_numpy() for n in other.signals.column_names}
+        return compare_signals(a, b, load_tolerances(tolerances), self.summary, other.summary)
+
+
+def plot_signals(table: pa.Table, names: list[str] | None = None, *, t: tuple[float, float] | None = None,
+                 title: str = ""):
+    """The Figure of `Run.plot` from a signals table (also `elisa-twin plot`)."""
+    import matplotlib
+    if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from viz.layout import OVERVIEW
+    cols = set(table.column_names)
+    if names is None:
+        panels = [(view, [n for n in sig if n in cols]) for view, sig in OVERVIEW]
+        panels = [(v, s) for v, s in panels if s]
+    else:
+        unknown = [n for n in names if n not in cols]
+        if unknown:
+            raise UserError(f"no signal {unknown[0]!r} in the run", key="signals")
+        panels = [(n, [n]) for n in names]
+    if not panels:
+        raise UserError("the run has none of the default views' signals: name them", key="signals")
+    time = table.column("time").to_numpy()
+    sel = np.ones(time.size, dtype=bool) if t is None else (time >= t[0]) & (time <= t[1])
+    units = {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in table.schema}
+    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 1.9 * len(panels) + 0.8), sharex=True, squeeze=False)
+    for ax, (view, sig) in zip(axes[:, 0], panels):
+        for n in sig:
+            ax.plot(time[sel], table.column(n).to_numpy()[sel], lw=0.9, label=n)
+        unit = {units.get(n, "") for n in sig}
+        ax.set_ylabel(f"{view}\n[{unit.pop()}]" if len(unit) == 1 and "" not in unit else view, fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=7)
+    axes[-1, 0].set_xlabel("time [s]")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
