@@ -102,31 +102,43 @@ class RunResult:
 
 
 class Progress:
-    """A progress line on stderr for runs longer than a few seconds of wall time."""
+    """A progress line on stderr for runs longer than a few seconds of wall time: simulated time, the
+    phase (k of the sequence), the real-time factor. A scenario that ends when its test is done has no
+    known end: its line says "of at most" the scenario's duration instead of a percentage that would
+    stop short; every shown progress ends with a line saying where the run stopped."""
 
-    def __init__(self, total: float, enabled: bool):
-        self.total, self.enabled = total, enabled
+    def __init__(self, total: float, enabled: bool, open_end: bool = False):
+        self.total, self.enabled, self.open_end = total, enabled, open_end
         self.t0 = time.perf_counter()
         self.last = self.t0
         self.shown = False
+
+    def _line(self, sim_t: float, phase: str, now: float) -> str:
+        rtf = sim_t / max(now - self.t0, 1e-9)
+        k = PHASES.index(phase) + 1 if phase in PHASES else 0
+        where = f"phase {phase} ({k}/{len(PHASES)})"
+        if self.open_end:
+            return f"sim {sim_t:7.2f} s of at most {self.total:.2f} s  {rtf:5.2f}x real time  {where}"
+        frac = min(sim_t / self.total, 1.0)
+        return (f"[{'#' * int(30 * frac):<30}] {100 * frac:5.1f}%  sim {sim_t:7.2f}/{self.total:.2f} s  "
+                f"{rtf:5.2f}x real time  {where}")
 
     def update(self, sim_t: float, phase: str) -> None:
         now = time.perf_counter()
         if not self.enabled or now - self.last < 1.0 or now - self.t0 < 2.0:
             return
         self.last = now
-        frac = min(sim_t / self.total, 1.0)
-        bar = "#" * int(30 * frac)
-        rtf = sim_t / (now - self.t0)
-        end = "\r" if sys.stderr.isatty() else "\n"
-        sys.stderr.write(f"[{bar:<30}] {100 * frac:5.1f}%  sim {sim_t:7.2f}/{self.total:.2f} s  "
-                         f"{rtf:5.2f}x real time  phase {phase:<10}{end}")
+        line = self._line(sim_t, phase, now)
+        sys.stderr.write(f"{line:<100}\r" if sys.stderr.isatty() else f"{line}\n")   # a tty line is rewritten
         sys.stderr.flush()
         self.shown = True
 
-    def close(self) -> None:
-        if self.shown and sys.stderr.isatty():
-            sys.stderr.write("\n")
+    def close(self, sim_t: float, phase: str) -> None:
+        if self.shown:
+            wall = time.perf_counter() - self.t0
+            line = f"done: {sim_t:.2f} s simulated in {wall:.1f} s ({sim_t / max(wall, 1e-9):.2f}x real time), phase {phase}"
+            sys.stderr.write(f"{line:<100}\n" if sys.stderr.isatty() else f"{line}\n")
+            sys.stderr.flush()
 
 
 class Twin:
@@ -283,7 +295,7 @@ class Twin:
         cmd = seq.out
         motor_torque = 0.0
         x_rw = x_rw_dot = 0.0           # the drum's surface is round: eq. 8's x_rw is 0 on the rig
-        bar = Progress(duration, progress)
+        bar = Progress(duration, progress, open_end=sc.end_when_done)
         row = prow = 0
         wall0 = time.perf_counter()
         sent = sent_pose = 0
@@ -383,7 +395,7 @@ class Twin:
             k += 1
         emit(row, prow)
         wall = time.perf_counter() - wall0
-        bar.close()
+        bar.close(float(rows[row - 1, 0]) if row else 0.0, PHASES[cmd.phase])
         if not np.all(np.isfinite(rows[:row])):
             bad = [n for i, n in enumerate(units) if not np.all(np.isfinite(rows[:row, i]))]
             raise UserError(f"the simulation diverged (non-finite {', '.join(bad)}); try a smaller timestep",

@@ -1,0 +1,44 @@
+"""The examples/ scripts run (short durations) and produce what they say."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_design_variant_study(tmp_path, capsys):
+    _load("design_variant_study").main(["--disks", "4,6", "--mass-factors", "1.0", "--duration", "5.5",
+                                       "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert "4 disks" in out and "6 disks" in out
+    assert (tmp_path / "stopping_distance.png").is_file()
+
+
+def test_regression_check_catches_a_stiffer_tire_and_passes_the_baseline(capsys):
+    check = _load("regression_check")
+    assert check.main(["--duration", "2.5"]) == 0
+    assert check.main(["--duration", "2.5", "--set", "tire.stiffness=1.68e6 N/m"]) == 1
+    assert "changes the dynamics" in capsys.readouterr().out
+
+
+def test_read_signals(tmp_path, capsys):
+    import elisa_twin as et
+    et.run("sine-5kN-2Hz", duration=0.5, progress=False).save(tmp_path / "run", rerun=False)
+    _load("read_signals").main([str(tmp_path / "run")])
+    assert "force_hla in N" in capsys.readouterr().out
+
+
+def test_custom_runway(tmp_path, capsys):
+    _load("custom_runway").main(["--duration", "2.5", "--out", str(tmp_path)])
+    assert (tmp_path / "profile.csv").is_file() and (tmp_path / "forces.png").is_file()
+    assert "landing-dry-55" in capsys.readouterr().out
