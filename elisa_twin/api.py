@@ -25,7 +25,7 @@ from .params import load_rig as _load_rig
 from .scenario import Scenario
 from .scenario import load_scenario as _load_scenario
 
-__all__ = ["load_rig", "load_scenario", "run", "Run", "plot_signals"]
+__all__ = ["load_rig", "load_scenario", "run", "Run", "sweep", "Sweep", "plot_signals"]
 
 
 def load_rig(name_or_path: str | Path, set: dict[str, Any] | None = None) -> Rig:  # noqa: A002 - the CLI's word
@@ -203,3 +203,52 @@ def plot_signals(table: pa.Table, names: list[str] | None = None, *, t: tuple[fl
         fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def sweep(spec: str | Path | dict, *, out: str | Path | None = None, workers: int | None = None,
+          cluster: str | None = None, progress: bool = True) -> "Sweep":
+    """Run a sweep: a sweep file (format in sweep.py) or the same as a dict, e.g.
+    `{"scenario": "landing-dry-55", "duration": 6.0, "grid": {"inertia_disks.count": [4, 6]}}`; cases
+    go to `out` (default runs/<sweep name>), on a local pool of `workers` or a Dask `cluster`."""
+    import tomli_w
+
+    from .sweep import sweep as _sweep
+    if isinstance(spec, dict):
+        out = Path(out) if out is not None else Path("runs") / "sweep"
+        out.mkdir(parents=True, exist_ok=True)
+        path = out / "sweep.toml"
+        try:
+            path.write_text(tomli_w.dumps(spec))
+        except TypeError as exc:
+            raise UserError(f"not a sweep table: {exc}", key="spec") from None
+    else:
+        path = Path(spec)
+        out = Path(out) if out is not None else Path("runs") / path.stem
+    info = _sweep(path, out, workers=workers, cluster=cluster, progress=progress)
+    return Sweep(out, info)
+
+
+class Sweep:
+    """A finished sweep: `table` (one row per case: swept values in SI, summary figures, status), `info`
+    (cases, failed, wall time), `out` (its folder); `plot()` draws figures against a swept key."""
+
+    def __init__(self, out: Path, info: dict):
+        self.out, self.info = Path(out), info
+        self.table = pq.read_table(self.out / "sweep.parquet")
+
+    def __repr__(self) -> str:
+        return f"<Sweep {self.out}: {self.info['cases']} cases, {len(self.info['failed'])} failed>"
+
+    def plot(self, figures: list[str] | None = None, *, x: str | None = None, hue: str | None = None):
+        """A matplotlib Figure of `figures` (default: stopping distance and time, or the first two
+        summary figures present) against `x` (default: the first swept key)."""
+        from .sweep import sweep_figure
+        cols = self.table.column_names
+        swept = [c for c in cols if "." in c]
+        x = x or (swept[0] if swept else cols[0])
+        default = ("stopping_distance_m", "stopping_time_s", "peak_tire_force_n", "force_tracking_rms_n")
+        figures = figures or [n for n in default if n in cols][:2]
+        fig = sweep_figure(self.table, x, hue, figures)
+        if fig is None:
+            raise UserError(f"nothing to plot: figures {figures} against {x!r}", key="figures")
+        return fig

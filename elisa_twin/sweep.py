@@ -395,12 +395,23 @@ def sweep_table(cases, ids, results) -> pa.Table:
 
 
 def plot_sweep(table: pa.Table, x: str, hue: str | None, figures: list[str], path: Path) -> None:
+    import matplotlib.pyplot as plt
+    fig = sweep_figure(table, x, hue, figures)
+    if fig is not None:
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+
+
+def sweep_figure(table: pa.Table, x: str, hue: str | None, figures: list[str]):
+    """The figures of a sweep table against the swept key x (one line per hue value); None when there
+    is nothing to plot."""
     import matplotlib
-    matplotlib.use("Agg")
+    if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
+        matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     figures = [f for f in figures if f in table.column_names]
     if not figures or x not in table.column_names:
-        return
+        return None
     data = table.to_pydict()
     fig, axes = plt.subplots(len(figures), 1, figsize=(7, 3 * len(figures)), squeeze=False)
     groups = sorted(set(data[hue]), key=str) if hue and hue in data else [None]
@@ -416,5 +427,4 @@ def plot_sweep(table: pa.Table, x: str, hue: str | None, figures: list[str], pat
         if g is not None:
             ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    return fig

@@ -89,3 +89,17 @@ def test_the_readme_python_example_runs(tmp_path, monkeypatch):
     for code in blocks:
         exec(compile(code, "README.md", "exec"), {"__name__": "readme"})
     assert (tmp_path / "sine.png").is_file()
+
+
+def test_sweep_from_a_dict_gives_a_table_and_a_plot(tmp_path):
+    sw = et.sweep({"scenario": "sine-5kN-2Hz", "duration": "0.6 s", "rerun": False,
+                   "grid": {"tire.stiffness": ["1.4 MN/m", "1.8 MN/m"]}}, out=tmp_path / "sw", workers=1,
+                  progress=False)
+    assert sw.info["cases"] == 2 and not sw.info["failed"] and "2 cases" in repr(sw)
+    k = sw.table.column("tire.stiffness").to_pylist()
+    peak = sw.table.column("peak_tire_force_n").to_pylist()
+    assert sorted(k) == [1.4e6, 1.8e6] and all(p > 0 for p in peak)
+    fig = sw.plot(["peak_tire_force_n"])
+    assert fig.axes[0].get_xlabel() == "tire.stiffness"
+    with pytest.raises(UserError, match="not a sweep table"):
+        et.sweep({"scenario": object()}, out=tmp_path / "bad")
