@@ -215,6 +215,8 @@ class Twin:
         ignored) the strut load F + (m_rod + m_platform + m_leg) g, the tire that plus the unsprung weight.
         """
         rig, g = self.rig, self.rig.simulation.gravity
+        if rig.platform.fixture == "locked":
+            return self._locked_positions(force)
         from .test_article.shock_absorber import stroke_at_static_load
         strut = force + (rig.hla.rod_mass + rig.platform.mass + rig.leg.mass) * g
         tire = strut + (rig.shock_absorber.axle_mass + rig.wheel.mass) * g
@@ -229,6 +231,18 @@ class Twin:
         q_cyl = (force - rig.hla.cylinder_mass * g) / rig.hla.cylinder_attachment_stiffness
         return {"platform_slide": q_pl, "leg_mount": q_leg, "shock_stroke": s, "rod_slide": q_rod,
                 "cylinder_mount": q_cyl}
+
+    def _locked_positions(self, force: float) -> dict[str, float]:
+        """The static equilibrium on the locked fixture: the HLA pushes `force` [N] (pulls if < 0) on the
+        platform held by the lock spring; the leg hangs from it, the wheel clear of the drum."""
+        rig, g = self.rig, self.rig.simulation.gravity
+        hanging = (rig.leg.mass + rig.shock_absorber.axle_mass + rig.wheel.mass) * g
+        lock_load = force + (rig.hla.rod_mass + rig.platform.mass) * g + hanging
+        q_pl = rig.platform.lock_gap - lock_load / rig.platform.lock_stiffness
+        q_rod = q_pl - (force + rig.hla.rod_mass * g) / rig.hla.rod_attachment_stiffness
+        q_cyl = (force - rig.hla.cylinder_mass * g) / rig.hla.cylinder_attachment_stiffness
+        return {"platform_slide": q_pl, "leg_mount": -hanging / rig.leg.mount_stiffness, "shock_stroke": 0.0,
+                "rod_slide": q_rod, "cylinder_mount": q_cyl}
 
     # ------------------------------------------------------------------------------------------
     def run(self, duration: float | None = None, progress: bool = True, on_block=None,

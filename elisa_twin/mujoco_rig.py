@@ -135,6 +135,12 @@ def build_spec(rig: Rig) -> mujoco.MjSpec:
     slide.range = [-pl.travel_down, pl.travel_up]
     slide.frictionloss = pl.guide_friction
     slide.damping = [pl.guide_damping, 0, 0]
+    if pl.fixture == "locked":
+        # blocked-load set-up: a stiff spring holds the platform lock_gap above the touching pose (the
+        # load path frame - cylinder - oil - rod - load cell - platform - lock - frame), 5 % damping
+        slide.stiffness = [pl.lock_stiffness, 0, 0]
+        slide.springref = pl.lock_gap
+        slide.damping = [pl.guide_damping + 0.1 * (pl.lock_stiffness * pl.mass) ** 0.5, 0, 0]
 
     hla = rig.hla
     rod = spec.body("hla_rod")

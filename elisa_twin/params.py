@@ -42,6 +42,9 @@ class Platform(Model):
     size_x: Q("m", gt=0)
     size_y: Q("m", gt=0)
     thickness: Q("m", gt=0)
+    fixture: Literal["free", "locked"]              # locked: the platform blocked against the frame
+    lock_stiffness: Q("N/m", gt=0)                  # the lock's spring (locked fixture)
+    lock_gap: Q("m", ge=0)                          # the locked platform's height above the touching pose
 
 
 class Hla(Model):

@@ -3,6 +3,7 @@
     elisa-twin analyze margins [--rig RIG] [--set KEY=VALUE ...] [--out DIR] [--force F] [--amplitude A]
                                [--no-check] [--workers N]
     elisa-twin analyze closed-loop [--rig RIG] [--set KEY=VALUE ...] [--amplitudes 5,10,20,30,40,50kN] [--mean M] [--out DIR]
+    (margins, closed-loop, loop-design: --fixture locked for the blocked-load set-up, default force/mean 0 kN)
                                    [--workers N] [--freqs F1,F2,...] [--quick]
     elisa-twin analyze loop-design [--rig RIG] [--set KEY=VALUE ...] [--force F] [--levels 0.01,0.03,0.06] [--gm-min DB]
                                    [--pm-min DEG] [--peak-max DB] [--out DIR] [--workers N]
@@ -89,6 +90,9 @@ def _rig_options(p: argparse.ArgumentParser, out: str) -> None:
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a rig parameter")
     p.add_argument("--out", default=out)
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--fixture", choices=("free", "locked"), default="free",
+                   help="free: the loaded leg on the drum (default); locked: the platform blocked against the "
+                        "frame (blocked-load characterization, the paper's Fig. 11 mean of 0 kN)")
 
 
 def _fmt(v, unit: str) -> str:
@@ -99,7 +103,10 @@ def _rig(a):
     """The rig of an analysis: --rig with its --set KEY=VALUE overrides."""
     from ..params import load_rig
     from ..run import parse_set
-    return load_rig(a.rig, parse_set(a.set or []))
+    sets = parse_set(a.set or [])
+    if getattr(a, "fixture", "free") != "free":
+        sets["platform.fixture"] = a.fixture
+    return load_rig(a.rig, sets)
 
 
 def main_analyze(argv: list[str]) -> int:
@@ -113,12 +120,12 @@ def main_analyze(argv: list[str]) -> int:
         p = _Parser(prog="elisa-twin analyze margins",
                     description="force-loop open-loop response and stability margins (paper Fig. 10)")
         _rig_options(p, "runs/margins")
-        p.add_argument("--force", default=str(DEFAULT_FORCE), help="operating point, N or with unit (default 30 kN)")
+        p.add_argument("--force", help="operating point, N or with unit (default 30 kN; 0 on the locked fixture)")
         p.add_argument("--amplitude", type=float, default=Excitation().amplitude,
                        help="valve-command amplitude of the stepped sine (fraction of rated, default 0.01)")
         p.add_argument("--no-check", action="store_true", help="skip the closed-loop injection cross-check")
         a = p.parse_args(rest)
-        force = _force(a.force, "--force")
+        force = _force(a.force or (0.0 if a.fixture == "locked" else DEFAULT_FORCE), "--force")
         if not (0 < a.amplitude < 0.5):
             raise UserError("must be in (0, 0.5)", key="--amplitude")
         rig = _rig(a)
@@ -140,18 +147,19 @@ def main_analyze(argv: list[str]) -> int:
                     description="closed-loop sine tests vs command amplitude (paper Fig. 11)")
         _rig_options(p, "runs/closed-loop")
         p.add_argument("--amplitudes", default=",".join(f"{a / 1e3:g}" for a in DEFAULT_AMPLITUDES) + "kN")
-        p.add_argument("--mean", default=str(DEFAULT_MEAN), help="mean force, N or with unit (default 30 kN)")
+        p.add_argument("--mean", help="mean force, N or with unit (default 30 kN; 0 on the locked fixture)")
         p.add_argument("--freqs", help="comma list of frequencies in Hz (default 0.2-30 Hz, 7 per decade)")
         p.add_argument("--quick", action="store_true", help="1 settling + 2 analysed periods (rough look)")
         a = p.parse_args(rest)
         amps = parse_amplitudes(a.amplitudes)
-        mean = _force(a.mean, "--mean")
+        mean = _force(a.mean or (0.0 if a.fixture == "locked" else DEFAULT_MEAN), "--mean")
         freqs = _freqs(a.freqs)
         test = SineTest(settle_periods=1, periods=2) if a.quick else SineTest()
         rig = _rig(a)
         doc = analyze_closed_loop(rig, Path(a.out), amps, mean, freqs if freqs else default_freqs(), test,
                                   _workers(a.workers))
-        print(f"wrote {a.out}/ (closed_loop.json, closed_loop.csv, closed_loop.png), mean {mean / 1e3:g} kN")
+        print(f"wrote {a.out}/ (closed_loop.json, closed_loop.csv, closed_loop.png), mean {mean / 1e3:g} kN, "
+              f"{rig.platform.fixture} fixture")
         for s in doc["amplitudes"]:
             bw = "n/a" if s["bandwidth_hz"] is None else f"{s['bandwidth_hz']:.2f} Hz"
             print(f"  ±{s['amplitude_n'] / 1e3:5.1f} kN  -3 dB bandwidth {bw:>9}  peak {s['peak_gain_db']:+.2f} dB "

@@ -16,6 +16,10 @@ half-waves; in this twin the tire is compressive only (eq. 8) and the moving ass
 4.5 kN, so a mean of 0 lifts the wheel off the drum. The default mean of 30 kN keeps the leg loaded
 up to +-30 kN; the larger amplitudes lose contact on the negative half-waves (reported as
 `contact_lost`) and are still measured, the loss of contact being part of what the rig would do.
+A mean of 0 kN is the blocked-load set-up (`platform.fixture = "locked"`, `analyze closed-loop --fixture
+locked`): the platform held against the frame by a stiff spring, the wheel clear of the drum, the HLA
+pushing and pulling on the lock. Measured with the baseline's gains: -3 dB at 5.3 Hz for +-5 kN and
+3.1 Hz for +-40 kN, peaks < 0.1 dB; no flow is needed there, so no roll-off to < 1 Hz.
 
 Every (amplitude, frequency) case is independent: cases run on a spawn ProcessPoolExecutor, longest
 first, with a progress line per case on stderr.
@@ -102,7 +106,7 @@ def run_case(rig: Rig, mean: float, amplitude: float, freq: float, test: SineTes
     err = s["force_cmd"][win] - s["load_cell_force"][win]
     return {"amplitude_n": float(amplitude), "freq_hz": float(freq), "mean_n": float(mean),
             "gain_db": float(20 * np.log10(abs(H))), "phase_deg": float(np.degrees(np.angle(H))),
-            "contact_lost": bool(np.min(s["tire_force"]) <= 0.0),
+            "contact_lost": rig.platform.fixture == "free" and bool(np.min(s["tire_force"]) <= 0.0),
             "valve_saturated_fraction": float(np.mean(np.abs(s["valve_cmd"][win]) >= 0.999)),
             "error_rms_n": float(np.sqrt(np.mean((err - err.mean()) ** 2))),
             "settle_s": float(t0), "periods": n_m, "sim_time_s": float(t[-1]), "wall_time_s": result.wall_time}
@@ -222,7 +226,8 @@ def analyze_closed_loop(rig: Rig, out_dir, amplitudes=DEFAULT_AMPLITUDES, mean: 
     t0 = time.perf_counter()
     cases = sine_tests(rig, amplitudes, freqs, mean, test, workers, progress)
     per_amp = summarize(cases)
-    doc = {"rig": rig.name, "mean_n": float(mean), "bypass_diameter_m": rig.hydraulics.bypass.diameter,
+    doc = {"rig": rig.name, "mean_n": float(mean), "fixture": rig.platform.fixture,
+           "bypass_diameter_m": rig.hydraulics.bypass.diameter,
            "force_loop": {k: float(v) for k, v in rig.force_loop.model_dump().items()},
            "test": asdict(test), "signal": "load_cell_force (physical) vs force_cmd, first harmonics",
            "amplitudes": per_amp, "paper": PAPER, "cases": cases,

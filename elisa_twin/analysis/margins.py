@@ -215,7 +215,7 @@ def _run_tones(rig: Rig, force: float, closed: bool, freqs: np.ndarray, amps: np
 
 
 def _operating_point(rig: Rig, force: float, op: dict, exc: Excitation, closed: bool) -> dict:
-    return {"force_n": float(force), "bypass_diameter_m": rig.hydraulics.bypass.diameter,
+    return {"force_n": float(force), "fixture": rig.platform.fixture, "bypass_diameter_m": rig.hydraulics.bypass.diameter,
             "supply_pressure_pa": rig.hydraulics.supply_pressure, "oil_temperature_k": rig.hydraulics.oil_temperature,
             "hla_force_n": loaded_hla_force(rig, force), "p1_pa": op["p1"], "p2_pa": op["p2"], "u_hold": op["valve_cmd"], "load_cell_n": op["load_cell_meas"],
             "tire_force_n": op["tire_force"], "shock_stroke_m": op["shock_stroke"],
@@ -378,12 +378,13 @@ def analyze_margins(rig: Rig, out_dir, force: float = DEFAULT_FORCE, exc: Excita
 
     Writes margins.json, open_loop.csv and open_loop.png into out_dir; returns the JSON document."""
     from ..errors import UserError
-    if not (math.isfinite(force) and force > 0):
-        raise UserError(f"must be a positive force in N, got {force!r}", key="--force")
+    locked = rig.platform.fixture == "locked"
+    if not (math.isfinite(force) and (force > 0 or locked)):
+        raise UserError(f"must be a positive force in N on the loaded leg, got {force!r}", key="--force")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     meas = plant_frf(rig, force, exc, workers=workers)
-    if meas.contact_lost:
+    if meas.contact_lost and not locked:           # on the locked fixture the wheel is clear of the drum
         raise UserError(f"the wheel lost contact with the drum at {force:g} N during the measurement", key="--force")
     L = open_loop(rig, meas.freqs, meas.H)
     m = margins(meas.freqs, L)
