@@ -103,8 +103,11 @@ def check_file(path: str) -> str:
     """Validate one rig or scenario file; returns its kind or raises UserError."""
     from .params import load_rig, read_toml
     from .run import resolve_inputs
+    from .paths import SCENARIOS_DIR, shipped_names
     doc = read_toml(Path(path))
-    if "scenario" in doc and isinstance(doc["scenario"], dict) or "descent" in doc or "force_command" in doc:
+    scenario_keys = {"descent", "force_command", "faults", "surface", "initial", "aircraft_model", "brake_command"}
+    variant_of_scenario = isinstance(doc.get("base"), str) and doc["base"] in shipped_names(SCENARIOS_DIR)
+    if isinstance(doc.get("scenario"), dict) or scenario_keys & set(doc) or variant_of_scenario:
         inputs = resolve_inputs(path)
         from .loop import Twin
         Twin(inputs.rig, inputs.scenario)           # rates, stability checks and the model build

@@ -59,7 +59,7 @@ SIGNALS: dict[str, str] = {
     "wheel_tip_speed": "m/s", "effective_radius": "m", "shock_force": "N", "shock_gas_force": "N",
     "shock_hydraulic_force": "N", "shock_friction_force": "N", "shock_stroke_rate": "m/s",
     "drum_motor_torque": "N*m", "wheel_rolling_resistance": "N*m", "drum_rolling_resistance": "N*m",
-    "load_cell_force": "N", "antiskid_cmd": "-",
+    "load_cell_force": "N", "antiskid_cmd": "-", "fault_active": "-",
 }
 #: joint coordinates recorded too (m for slides, rad for hinges): the recording can be rebuilt from them
 JOINT_SIGNALS = {"q_cylinder_mount": "m", "q_rod_slide": "m", "q_platform_slide": "m", "q_leg_mount": "m",
@@ -174,6 +174,8 @@ class Twin:
         if self.generator is not None and scenario.aircraft_model.weight_compensation:
             offset = rig.platform.mass * rig.simulation.gravity
         self.sequencer = Sequencer(scenario, self.drum_radius, self.generator, offset)
+        from .faults import FaultSet
+        self.faults = FaultSet(scenario.faults)
         self.sequencer.period = rig.simulation.controller_period
         gen_signals = {} if self.generator is None else {k: v for k, v in GENERATOR_SIGNALS.items() if k not in SIGNALS}
         self.signal_units = {**SIGNALS, **self.hla.SIGNALS, **self.brake.SIGNALS, **gen_signals}
@@ -275,6 +277,8 @@ class Twin:
         self.antiskid.reset()
         self.drive.reset()
         self.sequencer.reset()
+        self.faults.reset()
+        self.hla.faults = self.faults
         if self.generator is not None:
             self.generator.reset()          # its touchdown state is set by the sequencer; until then: as built
 
@@ -305,6 +309,7 @@ class Twin:
         has_fly = a.flywheel_qpos >= 0
         c_joint = _COL["q_cylinder_mount"]
         hla, brake, drive, seq, antiskid = self.hla, self.brake, self.drive, self.sequencer, self.antiskid
+        faults = self.faults
         c_w = self.rig.wheel.bearing_damping
         cmd = seq.out
         motor_torque = 0.0
@@ -345,9 +350,16 @@ class Twin:
                 meas.drum_tip_speed = out[P.O_VDRUM]
                 meas.slip = out[P.O_SLIP]
                 seq.step(t, meas)
+                if faults.faults:
+                    faults.update(t, seq.events)
                 hla.control(t, cmd.force_cmd, cmd.z_ref, cmd.z_ref_rate, meas)
                 brake.control(t, antiskid.step(cmd.brake_cmd, meas.slip, meas.drum_tip_speed), meas)
                 motor_torque = drive.step(t, cmd.drum_target, cmd.drum_engaged, meas)
+                if faults.count:
+                    if hasattr(brake, "f_cmds"):
+                        brake.f_cmds = faults.ema_commands(brake.f_cmds.copy())
+                    if faults.active("drum_motor_trip"):
+                        motor_torque = 0.0
             ctrl[i_hla] = hla.step(dt, meas)
             ctrl[i_brake] = brake.step(dt, meas)
             ctrl[i_motor] = motor_torque
@@ -385,6 +397,7 @@ class Twin:
                 r[28] = out[P.O_DRUM_RR]
                 r[29] = out[P.O_LOAD_CELL]
                 r[30] = antiskid.factor
+                r[31] = faults.count
                 r[c_joint:c_joint + 7] = qpos[qadr]
                 r[c_joint + 7] = qpos[joint_qadr[7]] if has_fly else 0.0
                 if n_hla:
@@ -417,5 +430,5 @@ class Twin:
         signals = {name: rows[:row, i].copy() for i, name in enumerate(units)}
         poses = {name: (pos[:prow, j].copy(), quat[:prow, j].copy()) for j, name in enumerate(pose_names)}
         return RunResult(signals=signals, units=dict(units), pose_times=pose_t[:prow].copy(), poses=poses,
-                         events=dict(seq.events), sim_time=float(signals["time"][-1]), wall_time=wall,
+                         events={**seq.events, **faults.events}, sim_time=float(signals["time"][-1]), wall_time=wall,
                          steps=min(k, n_steps) + 1)

@@ -15,7 +15,8 @@ from pydantic import Field, model_validator
 from .errors import UserError
 from pydantic import ValidationError
 
-from .params import read_toml, set_dotted
+from .params import deep_merge, read_toml, set_dotted
+from .faults import Fault
 from .schema import first_error
 from .paths import SCENARIOS_DIR, resolve_data_file
 from .schema import Model, Q
@@ -119,6 +120,7 @@ class Scenario(Model):
     force_command: list[Term]
     brake_command: list[Term] = []
     aircraft_model: AircraftModel | None = None   # replaces force_command after touchdown
+    faults: list[Fault] = []                       # faults.py: kinds, onsets, parameters
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -140,11 +142,31 @@ class Scenario(Model):
         return self
 
 
+def scenario_document(path: Path, _seen: tuple[str, ...] = ()) -> dict:
+    """A scenario file's document; a variant (`base = "<scenario name or path>"`) is its base's document
+    with the variant's tables merged in (lists such as [[faults]] replace the base's). The name is the
+    file's stem unless the file gives one."""
+    key = str(path.resolve())
+    if key in _seen:
+        raise UserError("variant chain loops back on itself", file=str(path), key="base")
+    doc = read_toml(path)
+    if "base" in doc:
+        base_ref = doc.pop("base")
+        if not isinstance(base_ref, str):
+            raise UserError("must be a scenario name or a path", file=str(path), key="base")
+        if base_ref.endswith(".toml") and not Path(base_ref).is_absolute():
+            base_ref = str(path.parent / base_ref)
+        base = scenario_document(resolve_data_file(base_ref, SCENARIOS_DIR, "scenario"), _seen + (key,))
+        base.pop("name", None)
+        doc = deep_merge(base, doc)
+    doc.setdefault("name", path.stem)
+    return doc
+
+
 def load_scenario(ref: str | Path, overrides: dict[str, Any] | None = None) -> tuple[Scenario, str]:
     """A scenario by shipped name or path; `overrides` holds dotted scenario keys (without prefix)."""
     path = resolve_data_file(ref, SCENARIOS_DIR, "scenario")
-    doc = read_toml(path)
-    doc.setdefault("name", path.stem)
+    doc = scenario_document(path)
     for dotted, value in (overrides or {}).items():
         try:
             set_dotted(doc, dotted, value, source="--set", allow_new=True)

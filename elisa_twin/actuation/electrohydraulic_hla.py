@@ -33,12 +33,14 @@ from actuators.hydraulics import (
     OUT_SPOOL,
     S_P1,
     S_P2,
+    S_SPOOL,
     hla_substeps,
     initial_state,
     new_output,
     rest_state_for_force,
 )
-from actuators.hydraulics.actuator import HlaParams
+from actuators.hydraulics.actuator import H_PR, H_PS, OFF_BP, HlaParams
+from actuators.hydraulics.orifice import AREA as BP_AREA
 from actuators.hydraulics.cylinder import Cylinder
 from actuators.hydraulics.fluid import Fluid
 from actuators.hydraulics.orifice import Orifice
@@ -111,6 +113,8 @@ class ElectroHydraulicHla:
         self.rod_weight = rig.hla.rod_mass * rig.simulation.gravity   # N, carried by the load cell at rest
         self.out = new_output()
         self.injection = None            # callable t -> valve-command offset (analyses)
+        self.faults = None               # the run's FaultSet (faults.py), set by the loop
+        self.p0 = self.p.copy()          # the healthy parameters: a fault changes self.p during a run
         self.open_loop = False           # analyses: the valve gets u_hold + injection, the loops are bypassed
         self.reset()
 
@@ -135,15 +139,29 @@ class ElectroHydraulicHla:
         self.p1_sensor.reset(p1)
         self.p2_sensor.reset(p2)
         self.comp.reset(self.lvdt.sample(), p1 * self.comp.p.piston_area - p2 * self.comp.p.annulus_area)
+        self.p[:] = self.p0
+        self._u_late = u_hold
         self._t = 0.0
 
     def control(self, t: float, force_cmd: float, z_ref: float, z_ref_rate: float, meas) -> None:
         f_z = self.load_cell.sample()
         x = self.lvdt.sample()
+        faults = self.faults if self.faults is not None and self.faults.count else None
+        if faults is not None:                       # faults.py: what the RT computer reads, the plant
+            f_z = faults.load_cell(t, f_z)
+            x = faults.lvdt(x)
+            self.p[H_PS] = faults.supply_pressure(t, self.p0[H_PS], self.p0[H_PR])
+            if faults.active("bypass_clogged"):
+                self.p[OFF_BP + BP_AREA] = 0.0
         u_pos = self.position_loop.step(-z_ref, x)
         u_c = self.comp.step(x, self.p1_sensor.sample(), self.p2_sensor.sample(), self.u_valve) if self.comp.p.active else 0.0
         self.u_force = self.force_loop.step(force_cmd, f_z, -1.0 - u_c, u_pos - u_c)
         u = self.delay.push((self.u_force if not self.open_loop else self.u_hold) + u_c)
+        late, self._u_late = self._u_late, u
+        if faults is not None:
+            if faults.active("rt_overrun"):
+                u = late                              # one more controller period of delay
+            u = faults.valve(u, self.state[S_SPOOL] / self.params.servovalve.spool_stroke)
         if self.injection is not None:
             u += self.injection(t)
         self.u_valve = min(max(u, -1.0), 1.0)

@@ -1,0 +1,98 @@
+"""Faults as scenario data (faults.py) and the shipped fault scenarios: each asserts the physics of its
+fault against the healthy run (figures measured on the twin, issue 13 item 4)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import elisa_twin as et
+from elisa_twin.errors import UserError
+from elisa_twin.scenario import load_scenario
+
+
+def _win(r, name, t0, t1):
+    t = r["time"]
+    return r[name][(t >= t0) & (t <= t1)]
+
+
+@pytest.fixture(scope="module")
+def sine_healthy():
+    return et.run("sine-5kN-2Hz", progress=False)
+
+
+@pytest.mark.slow
+def test_one_ema_unpowered_brakes_with_three_quarters_and_stops_later():
+    """Measured: clamp 22.2 -> 16.5 kN, torque 3.10 -> 2.32 kN m, stop 12.5 -> 16.2 s (346 -> 447 m)."""
+    healthy, faulty = et.run("landing-dry-55", progress=False), et.run("fault-ema-unpowered", progress=False)
+    onset = faulty.events["fault_ema_unpowered"]
+    assert onset == pytest.approx(faulty.events["braking"], abs=1e-3)
+    assert np.max(_win(faulty, "ema2_force", onset + 0.01, 1e9)) == 0.0
+    assert faulty["clamp_force"].max() / healthy["clamp_force"].max() == pytest.approx(0.75, abs=0.03)
+    ratio = faulty.summary["stopping_time_s"] / healthy.summary["stopping_time_s"]
+    assert ratio == pytest.approx(4 / 3, abs=0.06)           # a 3/4 torque on the same inertia
+    assert faulty.summary["reached_standstill"]
+
+
+def test_load_cell_bias_puts_the_true_force_below_the_command():
+    """+2 kN zero shift: the loop regulates the reading, so the force on the leg is 2 kN low (+-150 N)."""
+    healthy = et.run("landing-dry-55", duration=4.8, progress=False)
+    faulty = et.run("fault-load-cell-bias", duration=4.8, progress=False)
+    err = {n: np.mean(_win(r, "load_cell_force", 3.5, 4.8) - _win(r, "force_cmd", 3.5, 4.8))
+           for n, r in (("h", healthy), ("f", faulty))}
+    assert err["f"] - err["h"] == pytest.approx(-2000.0, abs=150.0)
+    assert np.max(faulty["fault_active"]) == 1.0 and np.max(healthy["fault_active"]) == 0.0
+
+
+def test_valve_null_bias_is_taken_up_by_the_integral(sine_healthy):
+    """+2 % null shift: eq. (1)'s output settles 0.02 lower, the tracking is unchanged (within 1 %)."""
+    faulty = et.run("fault-valve-null-bias", progress=False)
+    shift = np.mean(_win(faulty, "force_loop_cmd", 5, 6)) - np.mean(_win(sine_healthy, "force_loop_cmd", 5, 6))
+    assert shift == pytest.approx(-0.02, abs=0.002)
+    rms = [np.sqrt(np.mean((_win(r, "load_cell_force", 4, 6) - _win(r, "force_cmd", 4, 6)) ** 2))
+           for r in (faulty, sine_healthy)]
+    assert rms[0] == pytest.approx(rms[1], rel=0.01)
+
+
+def test_rt_overrun_lags_a_little_more_and_stays_stable(sine_healthy):
+    faulty = et.run("fault-rt-overrun", progress=False)
+    rms = [np.sqrt(np.mean((_win(r, "load_cell_force", 4, 6) - _win(r, "force_cmd", 4, 6)) ** 2))
+           for r in (faulty, sine_healthy)]
+    assert rms[1] < rms[0] < 1.05 * rms[1]
+    assert np.all(np.isfinite(faulty["force_hla"]))
+
+
+def test_stuck_load_cell_lets_the_force_run_away(sine_healthy):
+    """The reading freezes at 1.5 s: the integral winds the true force more than 20 kN off the command
+    (72 kN measured) — what a plausibility monitor must catch (protections are not modelled yet)."""
+    faulty = et.run("fault-load-cell-stuck", progress=False)
+    assert np.ptp(_win(faulty, "load_cell_meas", 1.51, 2.5)) == 0.0
+    off = np.max(np.abs(_win(faulty, "load_cell_force", 1.6, 2.5) - _win(faulty, "force_cmd", 1.6, 2.5)))
+    healthy = np.max(np.abs(_win(sine_healthy, "load_cell_force", 1.6, 2.5) - _win(sine_healthy, "force_cmd", 1.6, 2.5)))
+    assert off > 20e3 > healthy
+
+
+def test_supply_loss_bleeds_the_chambers_down_with_the_supply():
+    """Pump trip 1 s after loading, tau 1.5 s: at 8 s the supply is p_r + (p_s - p_r) e^(-(8 - t0)/tau);
+    the cap-side chamber stays below it (+2 bar), the HLA force falls short of the command, nothing diverges."""
+    r = et.run("fault-supply-loss", duration=10.0, progress=False)
+    t0 = r.events["fault_supply_loss"]
+    assert t0 == pytest.approx(r.events["loaded"] + 1.0, abs=2e-3)
+    p_s = 3e5 + (207e5 - 3e5) * math.exp(-(8.0 - t0) / 1.5)
+    assert np.max(_win(r, "p1", 8.0, 10.0)) < p_s + 2e5
+    assert np.mean(_win(r, "force_hla", 9, 10)) < 0.5 * np.mean(_win(r, "force_cmd", 9, 10))
+    assert all(np.all(np.isfinite(r[n])) for n in r.signals.column_names)
+
+
+@pytest.mark.parametrize("fault, needle", [
+    ({"kind": "load_cell_bias", "start": 1.0}, "needs bias"),
+    ({"kind": "lvdt_stuck", "start": 1.0, "after": "touchdown"}, "one of them"),
+    ({"kind": "ema_unpowered", "start": 1.0, "ema": 5}, "1..4"),
+    ({"kind": "valve_meltdown", "start": 1.0}, "faults.0.kind"),
+    ({"kind": "load_cell_bias", "start": 1.0, "bias": "2 kg"}, "faults.0.bias"),
+])
+def test_a_bad_fault_is_refused_with_its_key(fault, needle):
+    with pytest.raises(UserError, match=needle):
+        load_scenario("sine-5kN-2Hz", {"faults": [fault]})
