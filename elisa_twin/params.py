@@ -386,9 +386,14 @@ def _check_override_keys(over: dict, base: dict, prefix: str, file: str) -> None
             _check_override_keys(value, base[key], dotted + ".", file)
 
 
-def rig_document(ref: str | Path, _seen: tuple[str, ...] = ()) -> tuple[dict, str]:
-    """The raw merged document of a rig (variants resolved) and the file it came from."""
-    path = resolve_data_file(ref, RIGS_DIR, "rig")
+def variant_document(ref: str | Path, folder: Path, kind: str, check_keys: bool,
+                     _seen: tuple[str, ...] = ()) -> tuple[dict, Path]:
+    """The raw document of a rig or scenario file with its variant chain resolved, and its path. A file
+    that names a `base` (a shipped name, or a path relative to the file) is its base's document with the
+    file's tables merged in (lists replace); the name is the file's own (its stem unless it gives one).
+    With `check_keys` a variant may only override keys its base has (rigs: a typo must not pass
+    silently; a scenario variant may add optional sections such as [[faults]])."""
+    path = resolve_data_file(ref, folder, kind)
     key = str(path.resolve())
     if key in _seen:
         raise UserError("variant chain loops back on itself", file=str(path), key="base")
@@ -396,14 +401,21 @@ def rig_document(ref: str | Path, _seen: tuple[str, ...] = ()) -> tuple[dict, st
     if "base" in doc:
         base_ref = doc.pop("base")
         if not isinstance(base_ref, str):
-            raise UserError("must be a rig name or a path", file=str(path), key="base")
-        if not base_ref.endswith(".toml") and "/" not in base_ref:
-            base_path = base_ref
-        else:
-            base_path = (path.parent / base_ref) if not Path(base_ref).is_absolute() else Path(base_ref)
-        base_doc, _ = rig_document(base_path, _seen + (key,))
-        _check_override_keys(doc, base_doc, "", str(path))
+            raise UserError(f"must be a {kind} name or a path", file=str(path), key="base")
+        if base_ref.endswith(".toml") or "/" in base_ref:
+            base_ref = (path.parent / base_ref) if not Path(base_ref).is_absolute() else Path(base_ref)
+        base_doc, _ = variant_document(base_ref, folder, kind, check_keys, _seen + (key,))
+        base_doc.pop("name", None)
+        if check_keys:
+            _check_override_keys(doc, base_doc, "", str(path))
         doc = deep_merge(base_doc, doc)
+    doc.setdefault("name", path.stem)
+    return doc, path
+
+
+def rig_document(ref: str | Path) -> tuple[dict, str]:
+    """The raw merged document of a rig (variants resolved) and the file it came from."""
+    doc, path = variant_document(ref, RIGS_DIR, "rig", check_keys=True)
     return doc, str(path)
 
 
@@ -432,7 +444,6 @@ def validate(model: type[BaseModel], doc: dict, source: str):
 def load_rig(ref: str | Path, overrides: dict[str, Any] | None = None) -> Rig:
     """Load a rig by shipped name or path, resolve its variant chain, apply dotted overrides."""
     doc, source = rig_document(ref)
-    doc.setdefault("name", Path(source).stem)
     for dotted, value in (overrides or {}).items():
         set_dotted(doc, dotted, value, source="--set")
     return validate(Rig, doc, source)

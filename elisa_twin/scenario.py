@@ -15,7 +15,7 @@ from pydantic import Field, model_validator
 from .errors import UserError
 from pydantic import ValidationError
 
-from .params import deep_merge, read_toml, set_dotted
+from .params import set_dotted, variant_document
 from .faults import Fault
 from .schema import first_error
 from .paths import SCENARIOS_DIR, resolve_data_file
@@ -142,25 +142,9 @@ class Scenario(Model):
         return self
 
 
-def scenario_document(path: Path, _seen: tuple[str, ...] = ()) -> dict:
-    """A scenario file's document; a variant (`base = "<scenario name or path>"`) is its base's document
-    with the variant's tables merged in (lists such as [[faults]] replace the base's). The name is the
-    file's stem unless the file gives one."""
-    key = str(path.resolve())
-    if key in _seen:
-        raise UserError("variant chain loops back on itself", file=str(path), key="base")
-    doc = read_toml(path)
-    if "base" in doc:
-        base_ref = doc.pop("base")
-        if not isinstance(base_ref, str):
-            raise UserError("must be a scenario name or a path", file=str(path), key="base")
-        if base_ref.endswith(".toml") and not Path(base_ref).is_absolute():
-            base_ref = str(path.parent / base_ref)
-        base = scenario_document(resolve_data_file(base_ref, SCENARIOS_DIR, "scenario"), _seen + (key,))
-        base.pop("name", None)
-        doc = deep_merge(base, doc)
-    doc.setdefault("name", path.stem)
-    return doc
+def scenario_document(path: Path) -> dict:
+    """A scenario file's document, its variant chain (`base = "<scenario name or path>"`) resolved."""
+    return variant_document(path, SCENARIOS_DIR, "scenario", check_keys=False)[0]
 
 
 def load_scenario(ref: str | Path, overrides: dict[str, Any] | None = None) -> tuple[Scenario, str]:
