@@ -101,7 +101,7 @@ def test_a_bad_fault_is_refused_with_its_key(fault, needle):
 def test_a_variant_is_its_base_with_its_own_name():
     """Scenario and rig variants take the variant file's name, not the base's (six-disks ran as
     "baseline" before); a scenario variant may add sections the base lacks ([[faults]])."""
-    sc = load_scenario("fault-load-cell-bias")
+    sc = et.load_scenario("fault-load-cell-bias")
     assert sc.name == "fault-load-cell-bias" and sc.faults[0].bias == 2000.0
-    assert sc.descent == load_scenario("landing-dry-55").descent
+    assert sc.descent == et.load_scenario("landing-dry-55").descent
     assert et.load_rig("six-disks").name == "six-disks"
