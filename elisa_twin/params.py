@@ -287,6 +287,8 @@ class Brake(Model):
             raise ValueError("adhering_friction must be >= sliding_friction (eq. 14)")
         if not 1 <= self.friction_faces <= 16 or not 1 <= self.substeps <= 200:
             raise ValueError("friction_faces must be 1..16 and substeps 1..200")
+        if self.inverter == "switching" and self.substeps < 50:
+            raise ValueError("inverter = switching resolves the 10 kHz carrier: substeps must be >= 50 (2 us)")
         return self
 
     @property

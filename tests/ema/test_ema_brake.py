@@ -221,3 +221,26 @@ def test_identical_emas_integrated_once_are_bit_identical_to_four(gaps):
     (h1, s1, x1), (h2, s2, x2) = runs
     assert h1[:, BRK_O_FN].max() > 20e3              # the brake did clamp
     assert np.array_equal(h1, h2) and np.array_equal(s1, s2) and np.array_equal(x1, x2)
+
+
+def test_substep_count_converges_within_the_stated_tolerance():
+    """The baseline's brake substep count (rig brake.substeps = 2: 50 us, one current-loop tick) is chosen
+    by convergence: engage at 4 x 6 kN, step to 9 kN, 2 kN, release (0.4 s), clamp force against 40
+    substeps: max |dF| <= 25 N (0.1 % of the landing's 22 kN clamp; measured 9.6 N for 2, 3.2 N for 10,
+    6.0 N for 20: the A/D's quantisation decides, not the integration), rms <= 2 N."""
+    def clamp(n_sub):
+        br = EBrake(BrakeParams.baseline())
+        br.check_rates(DT, n_sub)
+        s, x = br.initial_state()
+        out = np.zeros(BRK_N_OUT)
+        hist = []
+        for k in range(4000):
+            cmd = 6e3 if k < 1500 else (9e3 if k < 2500 else (2e3 if k < 3200 else 0.0))
+            br.step(s, x, np.full(N_EMA, cmd), DT, n_sub, out)
+            hist.append(out[BRK_O_FN])
+        return np.array(hist)
+    ref = clamp(40)
+    assert ref.max() > 30e3
+    for n_sub in (2, 10, 20):
+        d = clamp(n_sub) - ref
+        assert np.max(np.abs(d)) <= 25.0 and np.sqrt(np.mean(d ** 2)) <= 2.0, n_sub
