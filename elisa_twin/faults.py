@@ -30,6 +30,8 @@ Models (x the true value, y what the RT computer reads, t0 the onset):
     rt_overrun          the valve command one more controller period late (a missed RT deadline)
 
 `fault_active` (signal) counts the active faults; each onset is an event `fault_<kind>` in the summary.
+The HLA faults act on the electro-hydraulic HLA, ema_unpowered on the E-brake: with the ideal models
+(characterization options) they are refused when the twin is built (`check_models`).
 """
 
 from __future__ import annotations
@@ -73,6 +75,22 @@ class Fault(Model):
         if self.ema is not None and not 1 <= self.ema <= 4:
             raise ValueError("fault ema must be 1..4")
         return self
+
+
+#: the kinds that need the electro-hydraulic HLA / the E-brake
+HLA_KINDS = {k for k in KINDS if k.startswith(("load_cell", "lvdt", "valve", "bypass", "supply", "rt_"))}
+EBRAKE_KINDS = {"ema_unpowered"}
+
+
+def check_models(faults: list[Fault], hla_model: str, brake_model: str) -> None:
+    """Refuse a fault that the chosen HLA or brake model cannot have."""
+    from .errors import UserError
+    for i, f in enumerate(faults):
+        if f.kind in HLA_KINDS and hla_model != "electrohydraulic":
+            raise UserError(f"{f.kind} needs hla.model = electrohydraulic (is {hla_model})", key=f"scenario.faults.{i}.kind")
+        if f.kind in EBRAKE_KINDS and brake_model != "electromechanical":
+            raise UserError(f"{f.kind} needs brake.model = electromechanical (is {brake_model})",
+                            key=f"scenario.faults.{i}.kind")
 
 
 class FaultSet:

@@ -174,7 +174,8 @@ class Twin:
         if self.generator is not None and scenario.aircraft_model.weight_compensation:
             offset = rig.platform.mass * rig.simulation.gravity
         self.sequencer = Sequencer(scenario, self.drum_radius, self.generator, offset)
-        from .faults import FaultSet
+        from .faults import FaultSet, check_models
+        check_models(scenario.faults, rig.hla.model, rig.brake.model)
         self.faults = FaultSet(scenario.faults)
         self.sequencer.period = rig.simulation.controller_period
         gen_signals = {} if self.generator is None else {k: v for k, v in GENERATOR_SIGNALS.items() if k not in SIGNALS}

@@ -105,3 +105,8 @@ def test_a_variant_is_its_base_with_its_own_name():
     assert sc.name == "fault-load-cell-bias" and sc.faults[0].bias == 2000.0
     assert sc.descent == et.load_scenario("landing-dry-55").descent
     assert et.load_rig("six-disks").name == "six-disks"
+
+
+def test_a_fault_the_chosen_model_cannot_have_is_refused():
+    with pytest.raises(UserError, match="needs hla.model = electrohydraulic"):
+        et.run("fault-valve-null-bias", rig="ideal-hla", duration=0.1, progress=False)
