@@ -14,11 +14,13 @@ from importlib import metadata as _metadata
 # the submodules run.py and sweep.py are loaded first, so that `run` and `sweep` below stay the functions
 from . import run as _run_module  # noqa: F401
 from . import sweep as _sweep_module  # noqa: F401
-from .api import Run, Sweep, load_rig, load_scenario, plot_signals, run, sweep
+from .api import (Analysis, Run, Sweep, capability, closed_loop, gear_response, load_rig, load_scenario, margins,
+                  plot_signals, run, sweep)
 
 try:
     __version__ = _metadata.version("elisa-twin")
 except _metadata.PackageNotFoundError:      # a checkout that is not installed
     __version__ = "0+unknown"
 
-__all__ = ["run", "Run", "sweep", "Sweep", "load_rig", "load_scenario", "plot_signals", "__version__"]
+__all__ = ["run", "Run", "sweep", "Sweep", "load_rig", "load_scenario", "plot_signals", "Analysis", "margins",
+           "closed_loop", "gear_response", "capability", "__version__"]

@@ -25,7 +25,8 @@ from .params import load_rig as _load_rig
 from .scenario import Scenario
 from .scenario import load_scenario as _load_scenario
 
-__all__ = ["load_rig", "load_scenario", "run", "Run", "sweep", "Sweep", "plot_signals"]
+__all__ = ["load_rig", "load_scenario", "run", "Run", "sweep", "Sweep", "plot_signals", "Analysis", "margins",
+           "closed_loop", "gear_response", "capability"]
 
 
 def load_rig(name_or_path: str | Path, set: dict[str, Any] | None = None) -> Rig:  # noqa: A002 - the CLI's word
@@ -252,3 +253,81 @@ class Sweep:
         if fig is None:
             raise UserError(f"nothing to plot: figures {figures} against {x!r}", key="figures")
         return fig
+
+
+# ---------------------------------------------------------------------------------------------------
+# the analyses (elisa_twin/analysis, command/gear_response.py): the CLI's `elisa-twin analyze ...`
+
+class Analysis:
+    """An analysis' result: `doc` (its JSON document, also written to `out` with its CSV and PNG),
+    `doc["key"]` through `result["key"]`, and `plot()` (its figure, a matplotlib Figure)."""
+
+    def __init__(self, kind: str, doc: dict, out: Path, figure):
+        self.kind, self.doc, self.out, self._figure = kind, doc, Path(out), figure
+
+    def __getitem__(self, key: str):
+        return self.doc[key]
+
+    def __repr__(self) -> str:
+        return f"<Analysis {self.kind} in {self.out}>"
+
+    def plot(self):
+        return self._figure()
+
+
+def _analysis_rig(rig, set, fixture):  # noqa: A002
+    sets = dict(set or {})
+    if fixture != "free":
+        sets["platform.fixture"] = fixture
+    return load_rig(rig, sets)
+
+
+def margins(rig: str | Path = "baseline", *, set: dict | None = None, force: float | None = None,  # noqa: A002
+            fixture: str = "free", amplitude: float = 0.01, check: bool = True, out: str | Path = "runs/margins",
+            workers: int = 2) -> Analysis:
+    """Open-loop force-loop response and margins (Fig. 10, `analyze margins`); force [N] at the load
+    cell (default 30 kN on the leg, 0 on the locked fixture)."""
+    from .analysis.margins import DEFAULT_FORCE, Excitation, analyze_margins, open_loop_figure
+    r = _analysis_rig(rig, set, fixture)
+    force = (0.0 if fixture == "locked" else DEFAULT_FORCE) if force is None else float(force)
+    doc = analyze_margins(r, out, force=force, exc=Excitation(amplitude=amplitude), check=check, workers=workers)
+
+    def figure():
+        data = np.loadtxt(Path(out) / "open_loop.csv", delimiter=",", skiprows=1, ndmin=2)
+        L = 10 ** (data[:, 1] / 20) * np.exp(1j * np.radians(data[:, 2]))
+        return open_loop_figure(data[:, 0], L, doc, title=f"Force loop L at {force / 1e3:g} kN ({fixture} fixture)")
+    return Analysis("margins", doc, Path(out), figure)
+
+
+def closed_loop(rig: str | Path = "baseline", *, set: dict | None = None, amplitudes=(5e3, 10e3, 20e3, 30e3, 40e3, 50e3),  # noqa: A002
+                mean: float | None = None, freqs=None, fixture: str = "free", quick: bool = False,
+                out: str | Path = "runs/closed-loop", workers: int = 2, progress: bool = False) -> Analysis:
+    """Closed-loop sine tests against amplitude (Fig. 11, `analyze closed-loop`); mean [N] (default 30 kN
+    on the leg, 0 on the locked fixture), freqs [Hz] (default 0.2-30 Hz)."""
+    from .analysis.closed_loop import DEFAULT_MEAN, SineTest, analyze_closed_loop, closed_loop_figure, default_freqs
+    r = _analysis_rig(rig, set, fixture)
+    mean = (0.0 if fixture == "locked" else DEFAULT_MEAN) if mean is None else float(mean)
+    test = SineTest(settle_periods=1, periods=2) if quick else SineTest()
+    doc = analyze_closed_loop(r, out, amplitudes, mean, default_freqs() if freqs is None else np.asarray(freqs, float),
+                              test, workers, progress)
+    return Analysis("closed-loop", doc, Path(out), lambda: closed_loop_figure(doc["cases"], doc["amplitudes"], mean))
+
+
+def gear_response(*, out: str | Path = "runs/gear-response", **kwargs) -> Analysis:
+    """The leg's first resonance and the force the aircraft model demands per irregularity amplitude
+    against frequency (Fig. 12's demand, `analyze gear-response`); kwargs as command/gear_response.py."""
+    from .command.gear_response import gear_response_figure, write_gear_response
+    paths = write_gear_response(out, **kwargs)
+    doc = json.loads(Path(paths["json"]).read_text())
+    return Analysis("gear-response", doc, Path(out), lambda: gear_response_figure(doc))
+
+
+def capability(closed_loop_result: "Analysis | dict | str | Path", *, out: str | Path = "runs/capability",
+               **kwargs) -> Analysis:
+    """The capability envelope (Figs. 12-13, `analyze capability`) from closed-loop tests: an Analysis
+    of `closed_loop`, its document, or its closed_loop.json."""
+    from .analysis.capability import analyze_capability, capability_figure
+    src = closed_loop_result
+    cl = src.doc if isinstance(src, Analysis) else src if isinstance(src, dict) else json.loads(Path(src).read_text())
+    doc = analyze_capability(cl, out, **kwargs)
+    return Analysis("capability", doc, Path(out), lambda: capability_figure(doc))

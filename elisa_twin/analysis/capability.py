@@ -136,8 +136,14 @@ def _zero_above(pairs, f_top: float) -> float:
 
 
 def plot_capability(path: Path, doc: dict) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig = capability_figure(doc)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def capability_figure(doc: dict):
+    """Capability vs demand (Fig. 12), X0_max(f) and L_min(X0) (Fig. 13), a matplotlib Figure."""
     import matplotlib.pyplot as plt
     f = np.array(doc["frequency_hz"])
     fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(15, 4.6))
@@ -167,8 +173,7 @@ def plot_capability(path: Path, doc: dict) -> None:
     for a in (a1, a2, a3):
         a.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return fig
 
 
 def analyze_capability(closed_loop_doc: dict, out_dir, **kwargs) -> dict:

@@ -110,6 +110,8 @@ def _rig(a):
 
 
 def main_analyze(argv: list[str]) -> int:
+    import matplotlib
+    matplotlib.use("Agg")                      # figures go to files: no display needed
     argv = list(argv or [])
     if not argv or argv[0] in ("-h", "--help"):
         print(__doc__.strip())

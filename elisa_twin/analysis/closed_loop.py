@@ -185,8 +185,14 @@ def summarize(cases: list[dict]) -> list[dict]:
 
 
 def plot_closed_loop(path: Path, cases: list[dict], per_amp: list[dict], mean: float) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig = closed_loop_figure(cases, per_amp, mean)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def closed_loop_figure(cases: list[dict], per_amp: list[dict], mean: float):
+    """Gain and phase per amplitude against frequency (Fig. 11 analogue), a matplotlib Figure."""
     import matplotlib.pyplot as plt
     fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(8, 7))
     for i, s in enumerate(per_amp):
@@ -206,8 +212,7 @@ def plot_closed_loop(path: Path, cases: list[dict], per_amp: list[dict], mean: f
     a1.legend(fontsize=8, loc="lower left")
     a1.set_title(f"Closed-loop force response, mean {mean / 1e3:g} kN (paper Fig. 11: mean 0, 8.9 Hz at ±5 kN)")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return fig
 
 
 def analyze_closed_loop(rig: Rig, out_dir, amplitudes=DEFAULT_AMPLITUDES, mean: float = DEFAULT_MEAN,

@@ -328,8 +328,14 @@ def _phase_deg(H: np.ndarray) -> np.ndarray:
 
 
 def plot_open_loop(path: Path, freqs, L, m: dict, closed: tuple | None = None, title: str = "") -> None:
-    import matplotlib
-    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig = open_loop_figure(freqs, L, m, closed, title)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def open_loop_figure(freqs, L, m: dict, closed: tuple | None = None, title: str = ""):
+    """Bode plot of L with the margins marked (Fig. 10 analogue), a matplotlib Figure."""
     import matplotlib.pyplot as plt
     mag = 20 * np.log10(np.abs(L))
     ph = _phase_deg(L)
@@ -363,8 +369,7 @@ def plot_open_loop(path: Path, freqs, L, m: dict, closed: tuple | None = None, t
     a1.legend(loc="lower left", fontsize=8)
     a1.set_title(title or "Force-loop open-loop response (paper Fig. 10)")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return fig
 
 
 def _gains_dict(rig: Rig) -> dict:

@@ -412,9 +412,6 @@ def write_gear_response(out_dir, aircraft=None, rig=None, **kwargs) -> dict:
     """Write gear_response.json, gear_response.csv and gear_response.png into out_dir; return their paths.
 
     CSV columns: frequency_hz, force_x0_<X0>mm_n (reference speed) and envelope_x0_<X0>mm_n [N]."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     out = Path(out_dir)
@@ -429,6 +426,16 @@ def write_gear_response(out_dir, aircraft=None, rig=None, **kwargs) -> dict:
     for i, f in enumerate(freqs):
         lines.append(",".join([repr(f)] + [repr(c["force_amplitude_n"][i]) for _, c in cols]))
     paths["csv"].write_text("\n".join(lines) + "\n")
+    fig = gear_response_figure(doc)
+    fig.savefig(paths["png"], dpi=120)
+    plt.close(fig)
+    return {k: str(v) for k, v in paths.items()}
+
+
+def gear_response_figure(doc: dict):
+    """Required dynamic leg force per main leg against frequency (Fig. 12's demand), a matplotlib Figure."""
+    import matplotlib.pyplot as plt
+    freqs = doc["frequency_hz"]
     fig, ax = plt.subplots(figsize=(9, 5.5), constrained_layout=True)
     for k, c in enumerate(doc["curves"]):
         color = f"C{k}"
@@ -449,6 +456,4 @@ def write_gear_response(out_dir, aircraft=None, rig=None, **kwargs) -> dict:
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    fig.savefig(paths["png"], dpi=120)
-    plt.close(fig)
-    return {k: str(v) for k, v in paths.items()}
+    return fig

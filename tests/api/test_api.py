@@ -103,3 +103,17 @@ def test_sweep_from_a_dict_gives_a_table_and_a_plot(tmp_path):
     assert fig.axes[0].get_xlabel() == "tire.stiffness"
     with pytest.raises(UserError, match="not a sweep table"):
         et.sweep({"scenario": object()}, out=tmp_path / "bad")
+
+
+@pytest.mark.slow
+def test_analyses_return_results_that_plot(tmp_path):
+    """closed_loop -> capability on the blocked load (two tones, quick), and gear_response: each an
+    Analysis with its document, its files and a Figure (margins: same shape, tested by its CLI)."""
+    cl = et.closed_loop(fixture="locked", amplitudes=[5e3], freqs=[1.0, 5.0], quick=True, out=tmp_path / "cl",
+                        workers=1)
+    assert cl["fixture"] == "locked" and len(cl["cases"]) == 2 and (tmp_path / "cl" / "closed_loop.json").is_file()
+    assert len(cl.plot().axes) == 2
+    cap = et.capability(cl, out=tmp_path / "cap")
+    assert "x0_max_m" in cap.doc and len(cap.plot().axes) == 3
+    g = et.gear_response(out=tmp_path / "g")
+    assert 2.0 < g["first_resonance_hz"] < 2.3 and g.plot().axes
