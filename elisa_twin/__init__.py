@@ -9,11 +9,10 @@
 `elisa-twin` command line is a thin layer over the same functions.
 """
 
+import sys as _sys
+import types as _types
 from importlib import metadata as _metadata
 
-# the submodules run.py and sweep.py are loaded first, so that `run` and `sweep` below stay the functions
-from . import run as _run_module  # noqa: F401
-from . import sweep as _sweep_module  # noqa: F401
 from .api import (Analysis, Run, Sweep, capability, closed_loop, gear_response, load_rig, load_scenario, margins,
                   plot_signals, run, sweep)
 
@@ -24,3 +23,16 @@ except _metadata.PackageNotFoundError:      # a checkout that is not installed
 
 __all__ = ["run", "Run", "sweep", "Sweep", "load_rig", "load_scenario", "plot_signals", "Analysis", "margins",
            "closed_loop", "gear_response", "capability", "__version__"]
+
+
+class _Package(_types.ModuleType):
+    """`run` and `sweep` are the API's functions, while elisa_twin.run and elisa_twin.sweep are also
+    submodules: importing one binds it on the package, which must not replace the function."""
+
+    def __setattr__(self, name, value):
+        if name in ("run", "sweep") and isinstance(value, _types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+_sys.modules[__name__].__class__ = _Package

@@ -140,24 +140,15 @@ class Run:
         return f"{s.get('scenario', 'run')} on {s.get('rig', '?')}"
 
     def show(self) -> None:
-        """Open the run's recording in the rerun viewer (inline in a notebook with rerun-notebook)."""
+        """Open the run's recording in the rerun viewer (a separate window; saved to a temporary folder
+        first when the run has none). Inline notebook display is not provided."""
+        import subprocess
+        import sys
         import tempfile
-
-        import rerun as rr
         rec = self._source / "recording.rrd" if self._source is not None else None
         if rec is None or not rec.is_file():
             rec = self.save(Path(tempfile.mkdtemp(prefix="elisa-run-")) / "run") / "recording.rrd"
-        try:
-            from IPython import get_ipython
-            in_notebook = get_ipython() is not None
-        except ImportError:
-            in_notebook = False
-        if in_notebook:
-            rr.notebook_show(rr.recording.load_recording(str(rec)))       # needs rerun-notebook
-        else:
-            import subprocess
-            import sys
-            subprocess.Popen([sys.executable, "-m", "rerun", str(rec)])
+        subprocess.Popen([sys.executable, "-m", "rerun", str(rec)])
 
     def compare(self, other: "Run", tolerances: str | Path | None = None) -> dict:
         """Signal-by-signal comparison with `other` (this run is the reference), as `elisa-twin compare`:
@@ -171,9 +162,6 @@ class Run:
 def plot_signals(table: pa.Table, names: list[str] | None = None, *, t: tuple[float, float] | None = None,
                  title: str = ""):
     """The Figure of `Run.plot` from a signals table (also `elisa-twin plot`)."""
-    import matplotlib
-    if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
-        matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from viz.layout import OVERVIEW

@@ -166,6 +166,8 @@ def _cmd_diff(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
+    import matplotlib
+    matplotlib.use("Agg")                      # sweep.png: no display needed
     from .sweep import sweep
     out = Path(args.out) if args.out else Path("runs") / Path(args.sweep).stem
     with sigterm_unwinds():
@@ -183,6 +185,8 @@ def _cmd_compare(args) -> int:
 
 
 def _cmd_plot(args) -> int:
+    import matplotlib
+    matplotlib.use("Agg")                      # to a file: no display needed
     from .api import Run
     run = Run.load(args.run_dir)
     names = [n.strip() for n in args.signals.split(",") if n.strip()] if args.signals else None

@@ -357,7 +357,7 @@ class Twin:
                 brake.control(t, antiskid.step(cmd.brake_cmd, meas.slip, meas.drum_tip_speed), meas)
                 motor_torque = drive.step(t, cmd.drum_target, cmd.drum_engaged, meas)
                 if faults.count:
-                    if hasattr(brake, "f_cmds"):
+                    if faults.active("ema_unpowered"):     # check_models: only with the E-brake
                         brake.f_cmds = faults.ema_commands(brake.f_cmds.copy())
                     if faults.active("drum_motor_trip"):
                         motor_torque = 0.0

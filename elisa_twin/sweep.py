@@ -405,9 +405,6 @@ def plot_sweep(table: pa.Table, x: str, hue: str | None, figures: list[str], pat
 def sweep_figure(table: pa.Table, x: str, hue: str | None, figures: list[str]):
     """The figures of a sweep table against the swept key x (one line per hue value); None when there
     is nothing to plot."""
-    import matplotlib
-    if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
-        matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     figures = [f for f in figures if f in table.column_names]
     if not figures or x not in table.column_names:

@@ -81,8 +81,7 @@ def compensation_params(rig: Rig, params) -> CompensationParams:
     """The rig's [compensation] with what the RT computer knows of the actuator (areas, valve rating)."""
     sv, cyl = params.servovalve, params.cylinder
     return CompensationParams(**rig.compensation.model_dump(), piston_area=cyl.piston_area,
-                              annulus_area=cyl.annulus_area, dead_volume_1=cyl.dead_volume_1,
-                              dead_volume_2=cyl.dead_volume_2, stroke=cyl.stroke, rated_flow=sv.rated_flow,
+                              annulus_area=cyl.annulus_area, cylinder=cyl.as_array(), rated_flow=sv.rated_flow,
                               land_pressure_drop=sv.rated_pressure_drop / 2.0,
                               supply_pressure=params.supply_pressure, return_pressure=params.return_pressure)
 

@@ -20,7 +20,8 @@ so the opening that cancels the motion's term, with the valve's flow gains at th
   the lands that a change of opening modulates are those open at the last valve command u_last (at
   the hold opening of the loaded leg, u_last is the by-pass flow's opening, -0.12..+0.28).
 
-  V1, V2 the chamber volumes at the measured extension (cylinder.chamber_volumes), v, a the extension
+  V1, V2 the chamber volumes at the measured extension (cylinder.chamber_volumes, the RT computer's
+  model of its own actuator), v, a the extension
   rate and acceleration from the LVDT (backward differences at the controller period, each through a
   first-order filter `velocity_filter`), p1, p2 from the chamber transducers, every drop floored at
   `min_pressure_drop` (a land with no drop passes no flow), c_v the compensated fraction
@@ -52,6 +53,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
+from actuators.hydraulics.cylinder import chamber_volumes
+
 
 @dataclass(frozen=True)
 class CompensationParams:
@@ -63,9 +68,7 @@ class CompensationParams:
     min_pressure_drop: float          # Pa
     piston_area: float                # m^2, A1
     annulus_area: float               # m^2, A2
-    dead_volume_1: float              # m^3
-    dead_volume_2: float              # m^3
-    stroke: float                     # m
+    cylinder: np.ndarray              # actuators.hydraulics Cylinder.as_array(): the chamber volumes
     rated_flow: float                 # m^3/s, Q_N
     land_pressure_drop: float         # Pa, dp_N,land = rated drop / 2
     supply_pressure: float            # Pa gauge
@@ -107,10 +110,7 @@ class ActuatorCompensation:
         self.u_velocity = 0.0
         if p.velocity_gain > 0:
             v_c = self.velocity + p.acceleration_lead * self.acceleration
-            half = 0.5 * p.stroke
-            xc = min(max(x, -half), half)
-            v1 = p.dead_volume_1 + p.piston_area * (half + xc)
-            v2 = p.dead_volume_2 + p.annulus_area * (half - xc)
+            v1, v2 = chamber_volumes(x, p.cylinder)
             if u_last >= 0:
                 dp1, dp2 = p.supply_pressure - p1, p2 - p.return_pressure
             else:
