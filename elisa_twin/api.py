@@ -150,6 +150,12 @@ class Run:
             rec = self.save(Path(tempfile.mkdtemp(prefix="elisa-run-")) / "run") / "recording.rrd"
         subprocess.Popen([sys.executable, "-m", "rerun", str(rec)])
 
+    def tracking(self, lo_speed: float, hi_speed: float, band: tuple[float, float] = (0.8, 6.0), **kwargs):
+        """Gain [dB] and phase lag [deg] of the load-cell force over the force command while the drum tip
+        speed is in [lo_speed, hi_speed] m/s (R6; analysis/tracking.py): `(gain_db, phase_lag_deg, samples)`."""
+        from .analysis.tracking import force_tracking_gain
+        return force_tracking_gain(self.signals, lo_speed, hi_speed, band, **kwargs)
+
     def compare(self, other: "Run", tolerances: str | Path | None = None) -> dict:
         """Signal-by-signal comparison with `other` (this run is the reference), as `elisa-twin compare`:
         the report dict, `report["ok"]` False when a tolerance (TOML file, compare.py format) is exceeded."""
