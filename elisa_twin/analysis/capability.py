@@ -112,6 +112,7 @@ def capability(closed_loop_doc: dict, *, speed: float = 60.0, x0_grid=None, freq
     i_ref = int(np.argmin(np.abs(freqs - PAPER["speed_mps"] / PAPER["pitch_m"])))
     return {
         "mean_n": closed_loop_doc.get("mean_n"),
+        "aircraft": aircraft.name, "aircraft_mass_kg": float(aircraft.mass.total),
         "tested": [{"amplitude_n": float(s["amplitude_n"]), "bandwidth_hz": s["bandwidth_hz"],
                     "contact_lost": bool(s.get("contact_lost", False))} for s in per_amp],
         "top_tested_frequency_hz": f_top, "speed_mps": speed,

@@ -1,4 +1,4 @@
-"""`elisa-twin analyze margins | closed-loop | loop-design | capability`: the force-loop analyses.
+"""`elisa-twin analyze margins | closed-loop | loop-design | capability | tracking`: the force-loop analyses.
 
     elisa-twin analyze margins [--rig RIG] [--set KEY=VALUE ...] [--out DIR] [--force F] [--amplitude A]
                                [--no-check] [--workers N]
@@ -8,7 +8,8 @@
     elisa-twin analyze loop-design [--rig RIG] [--set KEY=VALUE ...] [--force F] [--levels 0.01,0.03,0.06] [--gm-min DB]
                                    [--pm-min DEG] [--peak-max DB] [--out DIR] [--workers N]
     elisa-twin analyze capability --closed-loop CLOSED_LOOP.json [--speed 60] [--demand envelope|reference]
-                                  [--out DIR]
+                                  [--mass-factor F] [--out DIR]
+    elisa-twin analyze tracking RUN_DIR --speeds LO,HI [--band F1,F2] [--measured NAME] [--json]
 
 Forces accept plain newtons or units (`30kN`, `"30 kN"`); `--amplitudes` is a comma list whose
 unit, if any, may be given once at the end (`5,10,20kN`). Bad input is one line `error: ...` and
@@ -216,6 +217,8 @@ def main_analyze(argv: list[str]) -> int:
         p.add_argument("--speed", type=float, default=60.0, help="highest runway speed [m/s] (default 60)")
         p.add_argument("--demand", choices=("envelope", "reference"), default="envelope",
                        help="envelope: no lift, worst nose-gear phase (any speed); reference: 22 m/s")
+        p.add_argument("--mass-factor", type=float, default=1.0,
+                       help="aircraft landing mass and pitch inertia scaled (as scenario.aircraft_model.mass_factor)")
         p.add_argument("--out", default="runs/capability")
         a = p.parse_args(rest)
         src = Path(a.closed_loop)
@@ -230,7 +233,13 @@ def main_analyze(argv: list[str]) -> int:
             raise UserError("not a closed_loop.json (needs 'amplitudes' and 'cases')", file=str(src))
         if not (math.isfinite(a.speed) and a.speed > 0):
             raise UserError("must be a positive speed in m/s", key="--speed")
-        doc = analyze_capability(cl, Path(a.out), speed=a.speed, envelope=a.demand == "envelope")
+        if not (math.isfinite(a.mass_factor) and a.mass_factor > 0):
+            raise UserError("must be a positive factor", key="--mass-factor")
+        aircraft = None
+        if a.mass_factor != 1.0:
+            from ..command.aircraft import load_aircraft, with_mass_factor
+            aircraft = with_mass_factor(load_aircraft(), a.mass_factor)
+        doc = analyze_capability(cl, Path(a.out), speed=a.speed, envelope=a.demand == "envelope", aircraft=aircraft)
         print(f"wrote {a.out}/ (capability.json, capability.csv, capability.png), demand: {doc['demand']}")
         print(f"  largest irregularity reproduced at every frequency up to 6 Hz: {doc['x0_max_up_to_6hz_m'] * 1e3:.2f} mm "
               f"(paper 6 mm); above {doc['capability_zero_above_hz']:.2f} Hz no tested amplitude "
@@ -242,4 +251,8 @@ def main_analyze(argv: list[str]) -> int:
                   f"{'not reproduced' if lm is None else f'{lm:.1f} m'}"
                   f"   (paper {'10 m' if x0 < 0.01 else '35.9 m'})")
         return 0
-    raise UserError(f"unknown analysis {what!r} (known: margins, closed-loop, loop-design, capability, gear-response)")
+    if what == "tracking":
+        from .tracking import main_tracking
+        return main_tracking(rest)
+    raise UserError(f"unknown analysis {what!r} (known: margins, closed-loop, loop-design, capability, gear-response, "
+                    "tracking)")

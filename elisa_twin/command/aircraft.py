@@ -85,6 +85,7 @@ __all__ = [
     "Aircraft",
     "AeroForces",
     "load_aircraft",
+    "with_mass_factor",
     "aero_forces",
     "aircraft_array",
     "aero_table",
@@ -190,6 +191,16 @@ def load_aircraft(ref: str | Path = "small-transport-6t") -> Aircraft:
     doc = read_toml(path)
     doc.setdefault("name", path.stem)
     return validate(Aircraft, doc, str(path))
+
+
+def with_mass_factor(aircraft: Aircraft, factor: float) -> Aircraft:
+    """The aircraft with its landing mass and pitch inertia scaled by `factor` (the scenario key
+    `aircraft_model.mass_factor`, §3.4: +15 %, +30 %; the same scaling as the twin's loop.py)."""
+    if factor == 1.0:
+        return aircraft
+    mass = aircraft.mass.model_copy(update={"total": aircraft.mass.total * factor,
+                                            "pitch_inertia": aircraft.mass.pitch_inertia * factor})
+    return aircraft.model_copy(update={"mass": mass})
 
 
 # ---------------------------------------------------------------------------------------------------

@@ -54,3 +54,23 @@ def test_capability_document_on_the_aircraft_model(tmp_path):
         assert 0 < x0 < 0.1
         assert required_force([f], x0, model=lm, nose="worst")[0] == pytest.approx(cap, rel=2e-3)
     assert doc["x0_max_m"][2] == 0.0 and doc["x0_max_up_to_6hz_m"] == 0.0
+
+
+def test_a_heavier_aircraft_demands_more_and_the_cli_takes_its_mass_factor(tmp_path):
+    """`analyze capability --mass-factor 1.3` (R7): the demand of the heavier aircraft against the same
+    closed-loop capability; X0_max falls (or stays) at every frequency, the document names the mass."""
+    import json
+
+    from elisa_twin.cli import main
+    cl = {"mean_n": 30e3, "cases": [{"freq_hz": 10.0}],
+          "amplitudes": [{"amplitude_n": 5e3, "bandwidth_hz": 3.0}, {"amplitude_n": 20e3, "bandwidth_hz": 1.5}]}
+    src = tmp_path / "closed_loop.json"
+    src.write_text(json.dumps(cl))
+    assert main(["analyze", "capability", "--closed-loop", str(src), "--mass-factor", "1.3",
+                 "--out", str(tmp_path / "heavy")]) == 0
+    heavy = json.loads((tmp_path / "heavy" / "capability.json").read_text())
+    base = C.capability(cl)
+    assert heavy["aircraft_mass_kg"] == pytest.approx(1.3 * base["aircraft_mass_kg"])
+    assert all(h <= b + 1e-5 for h, b in zip(heavy["x0_max_m"], base["x0_max_m"]))
+    assert any(h < b - 1e-4 for h, b in zip(heavy["x0_max_m"], base["x0_max_m"]))
+    assert main(["analyze", "capability", "--closed-loop", str(src), "--mass-factor", "-1"]) == 2

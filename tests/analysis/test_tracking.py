@@ -76,3 +76,24 @@ def test_run_tracking_is_the_metric():
     from elisa_twin.api import Run
     s = _signals(2.2, 0.7, 0.02)
     assert Run(pa.table(s), {}, {}).tracking(19.0, 25.0) == force_tracking_gain(s, 19.0, 25.0)
+
+
+def test_analyze_tracking_command(tmp_path, capsys):
+    """`elisa-twin analyze tracking RUN_DIR --speeds 19,25` prints the metric of the saved run; bad input
+    is one line with exit code 2."""
+    import json
+
+    from elisa_twin.api import Run
+    from elisa_twin.cli import main
+    s = _signals(2.2, 0.7, 0.02)
+    Run(pa.table(s), {"events_s": {}}, {}).save(tmp_path / "run", rerun=False)
+    assert main(["analyze", "tracking", str(tmp_path / "run"), "--speeds", "19,25", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["gain_db"] == pytest.approx(20 * math.log10(0.7), abs=0.01)
+    assert doc["phase_lag_deg"] == pytest.approx(360 * 2.2 * 0.02, abs=0.05)
+    for argv in (["--speeds", "25,19"], ["--speeds", "x"], ["--speeds", "19,25", "--measured", "nope"],
+                 ["--speeds", "19,25", "--band", "1,900"]):
+        assert main(["analyze", "tracking", str(tmp_path / "run"), *argv]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and err.count("\n") == 1, err
+    assert main(["analyze", "tracking", str(tmp_path / "nothing"), "--speeds", "19,25"]) == 2
