@@ -8,7 +8,8 @@
     elisa-twin sweep SWEEP.toml [--workers N] [--cluster ADDRESS] [--out DIR]
     elisa-twin compare RUN_A RUN_B [--tolerances FILE] [--out DIR]
     elisa-twin runway iri PROFILE.csv [--json] [--segment M] [--plot FILE.png]
-    elisa-twin analyze margins | closed-loop | loop-design | capability | gear-response [...]
+    elisa-twin analyze margins | closed-loop | loop-design | capability | gear-response | tracking [...]
+    elisa-twin reproduce [--out DIR] [--quick] [--rig NAME] [--workers N] [--update-readme]
     elisa-twin snapshot RECORDING.rrd --at T --out FILE.png
     elisa-twin plot RUN_DIR [--signals a,b] [--t T0,T1] [--out FILE.png]
 
@@ -237,6 +238,11 @@ def _cmd_analyze(args) -> int:
     return main_analyze(rest)
 
 
+def _cmd_reproduce(args) -> int:
+    from .analysis.reproduce import main_reproduce
+    return main_reproduce(args)
+
+
 def _cmd_snapshot(args) -> int:
     from viz.snapshot import main_snapshot
     return main_snapshot(args.rest)
@@ -293,9 +299,13 @@ def build_parser() -> argparse.ArgumentParser:
     rw = sub.add_parser("runway", help="runway tools: `runway iri PROFILE.csv` (International Roughness Index)")
     rw.add_argument("rest", nargs=argparse.REMAINDER)
     rw.set_defaults(func=_cmd_runway)
-    an = sub.add_parser("analyze", help="analyses: margins, closed-loop, loop-design, capability, gear-response")
+    an = sub.add_parser("analyze", help="analyses: margins, closed-loop, loop-design, capability, gear-response, tracking")
     an.add_argument("rest", nargs=argparse.REMAINDER)
     an.set_defaults(func=_cmd_analyze)
+    rp = sub.add_parser("reproduce", help="regenerate the paper's results R1-R7: report.md / .json, figures")
+    from .analysis.reproduce import add_arguments
+    add_arguments(rp)
+    rp.set_defaults(func=_cmd_reproduce)
     sn = sub.add_parser("snapshot", help="render a recording at one instant to a PNG, headless")
     sn.add_argument("rest", nargs=argparse.REMAINDER)
     sn.set_defaults(func=_cmd_snapshot)

@@ -1,0 +1,431 @@
+"""The paper's results R1-R7 (DESIGN §7) as report rows: what each row measures, the paper's number
+and where it comes from, the tolerance (the issue's), and how the twin's number is taken from the
+analyses' documents and the runs. Pure functions of those documents (no simulation here); the
+orchestration is `reproduce.py`, the row type and pass/fail `report.py`.
+
+Paper: De Martin, Jacazio, Sorli, "Simulation of Runway Irregularities in a Novel Test Rig for Fully
+Electrical Landing Gear Systems", Aerospace 2022, 9, 114.
+
+- R1 (Fig. 10): open-loop force-loop gain margin 25.6 dB and phase margin 82.7 deg; tolerance ±2 dB,
+  ±5 deg. Twin: `analyze margins` (L = C z^-n G from a stepped sine at the valve input at 30 kN of
+  load-cell force, 1 % valve amplitude, the leg on the stationary drum), margins by python-control.
+- R2 (Fig. 11): closed-loop -3 dB bandwidth 8.9 Hz at ±5 kN (±0.9 Hz), below 1 Hz at ±50 kN ("above
+  40 kN"), peaks < 1 dB. Twin: `analyze closed-loop` sine tests, first harmonic of `load_cell_force`
+  over `force_cmd`; on the leg at a 30 kN mean (the tire only pushes: the paper's "mean 0 kN" is
+  impossible there) and, as a second row set, on the locked fixture at a mean of 0 kN.
+- R3 (§3.1): landing-gear leg first resonance ~2.25 Hz (±0.05 Hz). Twin: `analyze gear-response`,
+  the mode of the linearised aircraft-on-gears model that dominates the main-leg force (22 m/s, lift on).
+- R4 (Fig. 12-13): irregularities <= 6 mm reproduced at every speed up to 60 m/s down to a 10 m pitch
+  (L_min(6 mm) <= 10 m), 20 mm only below 1.67 Hz, i.e. L_min(20 mm) = 35.9 m at 60 m/s (±10 %);
+  "IRI > 2 mm/m reproducible" (informational). Twin: `analyze capability` on the R2 leg tests: F_cap(f)
+  = the largest tested amplitude whose bandwidth reaches f, against the any-speed demand.
+- R5 (Fig. 14-15): the 6 t, 55 m/s dry landing with the E-brake: descent, touchdown, brake engagement,
+  anti-skid braking to standstill, EMA currents. The paper gives curves, no numbers: informational
+  rows (pass = the run completes and reaches standstill). Twin: `run landing-dry-55`.
+- R6 (Fig. 16-17): 5 mm / 10 m irregularities at 60 m/s, braking through the leg resonance near
+  22 m/s: the HLA force follows the command with minimal delay. Tolerances (the issue's): gain of the
+  load-cell force over the command within ±1 dB and phase lag <= 15 deg at 19-25 m/s drum tip speed,
+  ±3 dB / <= 45 deg at 45-58 m/s (tracking.py: band-passed analytic signals, least-squares gain).
+- R7 (Fig. 18, §3.4, conclusions): +15 % aircraft mass still reproduces the irregularities, +30 % too
+  per the conclusions; no number: informational rows, the R6 figures and the capability side by side
+  with the baseline. The heavier aircraft needs a heavier drum: inertia disks as `disks_for_mass`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .report import Row, Tolerance, check_row, failed_rows, info_row, not_run_row
+
+SOURCE = "De Martin et al. 2022"
+
+# R1 -------------------------------------------------------------------------------------------------
+R1_GM = Tolerance.around(25.6, 2.0, "dB")
+R1_PM = Tolerance.around(82.7, 5.0, "deg")
+# R2 -------------------------------------------------------------------------------------------------
+R2_BW_5KN = Tolerance.around(8.9, 0.9, "Hz")
+R2_BW_50KN = Tolerance.below(1.0, "Hz")
+R2_PEAK = Tolerance.below(1.0, "dB")
+# R3 -------------------------------------------------------------------------------------------------
+R3_FREQ = Tolerance.around(2.25, 0.05, "Hz")
+# R4 -------------------------------------------------------------------------------------------------
+R4_SPEED = 60.0                                   # m/s
+R4_LMIN_6MM = Tolerance.at_most(10.0, "m")
+R4_LMIN_20MM = Tolerance.relative(35.9, 0.10, "m")
+R4_IRI_PITCHES = (10.0, 35.9)                    # m, the paper's two envelope points
+# R6 -------------------------------------------------------------------------------------------------
+R6_SCENARIO = "irregular-5mm-10m-60"
+R6_WINDOWS = (                                    # (lo, hi) m/s, gain tolerance, lag tolerance
+    ((19.0, 25.0), Tolerance.around(0.0, 1.0, "dB"), Tolerance.at_most(15.0, "deg", absolute=True)),
+    ((45.0, 58.0), Tolerance.around(0.0, 3.0, "dB"), Tolerance.at_most(45.0, "deg", absolute=True)),
+)
+# R7 -------------------------------------------------------------------------------------------------
+R7_MASS_FACTORS = (1.15, 1.30)
+
+
+def _fmt(v, spec: str = ".2f", unit: str = "") -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "n/a"
+    return f"{v:{spec}}{' ' + unit if unit else ''}"
+
+
+# ---- R1 ----------------------------------------------------------------------------------------------
+
+R1_TEMPLATE = [("R1", "gain margin (30 kN, 1 % valve)", "25.6 dB (Fig. 10)", R1_GM.text),
+               ("R1", "phase margin (30 kN, 1 % valve)", "82.7 deg (Fig. 10)", R1_PM.text)]
+
+
+def rows_r1(doc: dict, command: str, *, quick: bool = False) -> list[Row]:
+    """Gain and phase margins of `analyze margins` (margins.json), at its operating point; in full mode
+    also the closed-loop injection cross-check near the crossover (informational)."""
+    op = doc.get("operating_point", {})
+    where = (f"{op.get('force_n', float('nan')) / 1e3:g} kN load cell, {op.get('fixture', '?')} fixture, "
+             f"{op.get('excitation', {}).get('valve_amplitude', float('nan')) * 100:g} % valve")
+    gm, pm = doc.get("gain_margin_db"), doc.get("phase_margin_deg")
+    rows = [
+        check_row("R1", f"gain margin ({where})", "25.6 dB (Fig. 10)", gm, R1_GM, command, unit="dB",
+                  twin=f"{_fmt(gm, '.2f', 'dB')} at {_fmt(doc.get('phase_crossover_hz'), '.1f', 'Hz')}"),
+        check_row("R1", f"phase margin ({where})", "82.7 deg (Fig. 10)", pm, R1_PM, command, unit="deg",
+                  twin=f"{_fmt(pm, '.1f', 'deg')} at {_fmt(doc.get('gain_crossover_hz'), '.2f', 'Hz')}"),
+    ]
+    what = "closed-loop injection check of L near the gain crossover"
+    if "closed_loop_check" in doc:
+        c = doc["closed_loop_check"]
+        rows.append(info_row("R1", what, "-", f"max |dL| {c['max_abs_mag_diff_db']:.2f} dB, "
+                             f"{c['max_abs_phase_diff_deg']:.1f} deg", command))
+    elif quick:
+        rows.append(not_run_row("R1", what, "-", "informational", command))
+    return rows
+
+
+# ---- R2 ----------------------------------------------------------------------------------------------
+
+def _amp(doc: dict, amplitude: float) -> dict | None:
+    for s in doc.get("amplitudes", []):
+        if abs(s["amplitude_n"] - amplitude) <= 1e-6 * amplitude:
+            return s
+    return None
+
+
+def _bandwidth_text(s: dict | None, f_top: float) -> str:
+    if s is None:
+        return "not tested"
+    if s["bandwidth_hz"] is None:
+        return f"> {f_top:g} Hz (no -3 dB crossing)"
+    return f"{s['bandwidth_hz']:.2f} Hz"
+
+
+def _why_amplitude(s: dict | None, f_top: float) -> str | None:
+    if s is None:
+        return "amplitude not in the tested set"
+    bits = []
+    if s["bandwidth_hz"] is None:
+        bits.append(f"the gain stays above -3 dB up to the top tested frequency {f_top:g} Hz")
+    if s["peak_gain_db"] >= R2_PEAK.hi:
+        bits.append(f"a resonant peak of {s['peak_gain_db']:+.1f} dB at {s['peak_freq_hz']:.2f} Hz")
+    if s.get("valve_saturated"):
+        bits.append("valve saturated")
+    if s.get("contact_lost"):
+        freqs = s.get("contact_lost_freqs_hz") or []
+        bits.append("the wheel left the drum" + (f" (at {min(freqs):.2g}-{max(freqs):.2g} Hz)" if freqs else ""))
+    return "; ".join(bits) or None
+
+
+def r2_template(label: str) -> list[tuple[str, str, str, str]]:
+    return [("R2", f"-3 dB bandwidth at ±5 kN, {label}", "8.9 Hz (Fig. 11)", R2_BW_5KN.text),
+            ("R2", f"-3 dB bandwidth at ±50 kN, {label}", "< 1 Hz above 40 kN (Fig. 11)", R2_BW_50KN.text),
+            ("R2", f"largest closed-loop peak, {label}", "< 1 dB (Fig. 11)", R2_PEAK.text)]
+
+
+def r2_label(doc_or_fixture, mean: float | None = None) -> str:
+    if isinstance(doc_or_fixture, dict):
+        fixture, mean = doc_or_fixture.get("fixture", "free"), doc_or_fixture.get("mean_n", 0.0)
+    else:
+        fixture = doc_or_fixture
+    where = "locked fixture" if fixture == "locked" else "leg on the drum"
+    return f"mean {mean / 1e3:g} kN, {where}"
+
+
+def rows_r2(doc: dict, command: str, *, quick: bool = False) -> list[Row]:
+    """Bandwidths at ±5 kN and ±50 kN and the largest peak of `analyze closed-loop` (closed_loop.json),
+    with the mean force and fixture stated; the other amplitudes' bandwidths as an informational row."""
+    label = r2_label(doc)
+    f_top = max(c["freq_hz"] for c in doc["cases"])
+    a5, a50 = _amp(doc, 5e3), _amp(doc, 50e3)
+    rows = [
+        check_row("R2", f"-3 dB bandwidth at ±5 kN, {label}", "8.9 Hz (Fig. 11)",
+                  None if a5 is None else a5["bandwidth_hz"], R2_BW_5KN, command, unit="Hz",
+                  twin=_bandwidth_text(a5, f_top), why=_why_amplitude(a5, f_top)),
+        check_row("R2", f"-3 dB bandwidth at ±50 kN, {label}", "< 1 Hz above 40 kN (Fig. 11)",
+                  None if a50 is None else a50["bandwidth_hz"], R2_BW_50KN, command, unit="Hz",
+                  twin=_bandwidth_text(a50, f_top), why=_why_amplitude(a50, f_top)),
+    ]
+    amps = doc.get("amplitudes", [])
+    if amps:
+        worst = max(amps, key=lambda s: s["peak_gain_db"])
+        rows.append(check_row("R2", f"largest closed-loop peak, {label}", "< 1 dB (Fig. 11)", worst["peak_gain_db"],
+                              R2_PEAK, command, unit="dB",
+                              twin=f"{worst['peak_gain_db']:+.2f} dB at ±{worst['amplitude_n'] / 1e3:g} kN, "
+                                   f"{worst['peak_freq_hz']:.2f} Hz",
+                              why="peaks by amplitude: " + ", ".join(f"±{s['amplitude_n'] / 1e3:g} kN {s['peak_gain_db']:+.1f} dB"
+                                                                     for s in amps)))
+    others = [s for s in amps if s is not a5 and s is not a50]
+    what = f"-3 dB bandwidth at the other amplitudes, {label}"
+    if others:
+        rows.append(info_row("R2", what, "decreasing with amplitude (Fig. 11)",
+                             ", ".join(f"±{s['amplitude_n'] / 1e3:g} kN: {_bandwidth_text(s, f_top)}" for s in others),
+                             command))
+    elif quick:
+        rows.append(not_run_row("R2", what, "decreasing with amplitude (Fig. 11)", "informational", command))
+    return rows
+
+
+# ---- R3 ----------------------------------------------------------------------------------------------
+
+R3_TEMPLATE = [("R3", "leg first resonance (linearised, 22 m/s, 6 mm)", "≈ 2.25 Hz (§3.1)", R3_FREQ.text)]
+
+
+def rows_r3(doc: dict, command: str) -> list[Row]:
+    """The leg resonance of `analyze gear-response` (gear_response.json): the linearised mode that
+    dominates the main-leg force at the reference speed (lift on), c_eq at X0 = 6 mm."""
+    f = doc.get("first_resonance_hz")
+    speed = doc.get("reference_speed_mps", 22.0)
+    x0 = doc.get("first_resonance_x0_m", 0.006)
+    no_lift = doc.get("first_resonance_no_lift_hz")
+    return [
+        check_row("R3", f"leg first resonance (linearised, {speed:g} m/s, {x0 * 1e3:g} mm)", "≈ 2.25 Hz (§3.1)", f,
+                  R3_FREQ, command, unit="Hz",
+                  twin=f"{_fmt(f, '.3f', 'Hz')}, damping {_fmt(doc.get('first_resonance_damping_ratio'), '.2f')}",
+                  why=None if no_lift is None else
+                  f"the lift at {speed:g} m/s unloads the gear and softens its gas spring; without lift "
+                  f"{no_lift:.3f} Hz"),
+        info_row("R3", "leg resonance without lift (v -> 0)", "≈ 2.25 Hz (§3.1)", _fmt(no_lift, ".3f", "Hz"), command,
+                 value=no_lift, unit="Hz"),
+    ]
+
+
+# ---- R4 ----------------------------------------------------------------------------------------------
+
+R4_TEMPLATE = [("R4", "shortest pitch reproducing 6 mm at every speed up to 60 m/s", "10 m (Fig. 13)",
+                R4_LMIN_6MM.text),
+               ("R4", "shortest pitch reproducing 20 mm at every speed up to 60 m/s", "35.9 m, i.e. below 1.67 Hz (Fig. 13)",
+                R4_LMIN_20MM.text)]
+
+
+def min_pitch_for(doc: dict, x0: float) -> float | None:
+    """L_min(X0) [m] from a capability document (capability.min_pitch on its X0_max(f)); None: never."""
+    from .capability import min_pitch
+    v = min_pitch(np.asarray(doc["frequency_hz"], float), np.asarray(doc["x0_max_m"], float), x0, doc["speed_mps"])
+    return None if not math.isfinite(v) else float(v)
+
+
+def reproducible_x0(doc: dict, pitch: float) -> float:
+    """The largest X0 [m] reproduced at every speed up to the document's speed on a runway of `pitch`
+    [m]: min of X0_max(f) over f <= v / L0 on the capability grid."""
+    f = np.asarray(doc["frequency_hz"], float)
+    xm = np.asarray(doc["x0_max_m"], float)
+    sel = f <= doc["speed_mps"] / pitch + 1e-9
+    return float(np.min(xm[sel])) if sel.any() else float(xm[0])
+
+
+def sinusoid_profile(x0: float, pitch: float, length: float | None = None, dx: float = 0.05):
+    """(distance [m], elevation [m]) of a sinusoidal runway X0 sin(2 pi x / L0), 20 pitches or 500 m."""
+    length = max(500.0, 20.0 * pitch) if length is None else length
+    x = np.arange(int(round(length / dx)) + 1) * dx
+    return x, x0 * np.sin(2 * np.pi * x / pitch)
+
+
+def sinusoid_iri(x0: float, pitch: float) -> float:
+    """IRI [mm/m] (ASTM E1926 golden car, command/roughness.py) of the sinusoidal runway."""
+    from ..command.roughness import iri
+    x, z = sinusoid_profile(x0, pitch)
+    return float(iri(x, z).iri)
+
+
+def rows_r4(doc: dict, command: str, iri_command: str = "") -> list[Row]:
+    """L_min(6 mm) and L_min(20 mm) at 60 m/s from `analyze capability` (capability.json), the largest
+    X0 up to 6 Hz, and the IRI of the sinusoidal runways the twin reproduces at the paper's pitches."""
+    l6, l20 = min_pitch_for(doc, 0.006), min_pitch_for(doc, 0.020)
+    zero = doc.get("capability_zero_above_hz")
+    smallest = min((t["amplitude_n"] for t in doc.get("tested", [])), default=float("nan"))
+    v = doc["speed_mps"]
+    zero_txt = (f"above {zero:.2f} Hz no tested amplitude (smallest ±{smallest / 1e3:g} kN) keeps -3 dB, so "
+                f"F_cap = 0 there (R2)" if zero is not None else "")
+
+    def why(lmin, f_paper):
+        if lmin is None:
+            return "X0_max is below it already at the lowest frequency; " + zero_txt
+        side = "below" if v / lmin < f_paper else "above"
+        return f"reproduced up to {v / lmin:.2f} Hz at {v:g} m/s, {side} the paper's {f_paper:.2f} Hz; " + zero_txt
+
+    rows = [
+        check_row("R4", "shortest pitch reproducing 6 mm at every speed up to 60 m/s", "10 m (Fig. 13)", l6,
+                  R4_LMIN_6MM, command, unit="m", twin="not reproduced at any pitch" if l6 is None else f"{l6:.1f} m",
+                  why=why(l6, v / 10.0)),
+        check_row("R4", "shortest pitch reproducing 20 mm at every speed up to 60 m/s",
+                  "35.9 m, i.e. below 1.67 Hz (Fig. 13)", l20, R4_LMIN_20MM, command, unit="m",
+                  twin="not reproduced at any pitch" if l20 is None else f"{l20:.1f} m", why=why(l20, 1.67)),
+        info_row("R4", "largest X0 reproduced at every frequency up to 6 Hz (10 m pitch at 60 m/s)",
+                 "6 mm (Fig. 12)", f"{doc['x0_max_up_to_6hz_m'] * 1e3:.2f} mm; F_cap = 0 above "
+                 f"{_fmt(zero, '.2f', 'Hz')}", command, value=doc["x0_max_up_to_6hz_m"], unit="m"),
+    ]
+    paper_iri = [sinusoid_iri(x, p) for x, p in ((0.006, 10.0), (0.020, 35.9))]
+    twin = []
+    for p in R4_IRI_PITCHES:
+        x0 = reproducible_x0(doc, p)
+        twin.append(f"{p:g} m pitch: X0 {x0 * 1e3:.1f} mm, IRI {sinusoid_iri(x0, p):.2f} mm/m")
+    rows.append(info_row("R4", "IRI of the sinusoidal runways reproduced at every speed up to 60 m/s",
+                         f"IRI > 2 mm/m reproducible (6 mm / 10 m: {paper_iri[0]:.2f} mm/m, 20 mm / 35.9 m: "
+                         f"{paper_iri[1]:.2f} mm/m)", "; ".join(twin), iri_command or command))
+    return rows
+
+
+# ---- R5 ----------------------------------------------------------------------------------------------
+
+R5_TEMPLATE = [("R5", "landing-dry-55 runs to standstill and ascent", "Fig. 14-15", "informational")]
+
+
+def brake_engagement_delay(run) -> float | None:
+    """Seconds from the `braking` event to the first brake torque above 1 % of its peak."""
+    ev = run.events
+    if "braking" not in ev:
+        return None
+    t, torque = run["time"], run["brake_torque"]
+    peak = float(np.max(torque))
+    if peak <= 0:
+        return None
+    on = np.nonzero((t >= ev["braking"]) & (torque > 0.01 * peak))[0]
+    return None if on.size == 0 else float(t[on[0]] - ev["braking"])
+
+
+def rows_r5(run, command: str) -> list[Row]:
+    """The landing's figures from the run's summary and signals (Fig. 14-15 show curves, no numbers)."""
+    s = run.summary
+    ev = run.events
+    stopped = bool(s.get("reached_standstill")) and "done" in s.get("phases_reached", [])
+    iq = max(float(np.max(np.abs(run[f"ema{k}_iq"]))) for k in range(1, 5)) if "ema1_iq" in run.signals.column_names \
+        else None
+    delay = brake_engagement_delay(run)
+    rows = [
+        info_row("R5", "landing-dry-55 runs to standstill and ascent", "Fig. 14-15",
+                 f"phases {' > '.join(s.get('phases_reached', []))}; standstill at "
+                 f"{_fmt(ev.get('standstill'), '.2f', 's')}" if stopped else
+                 f"did not stop (phases {', '.join(s.get('phases_reached', []))})", command, completed=stopped,
+                 why=None if stopped else "the run ended before standstill"),
+        info_row("R5", "touchdown speed, wheel spin-up time", "55 m/s (Fig. 14)",
+                 f"{_fmt(s.get('touchdown_tip_speed_m_s'), '.1f', 'm/s')}, spin-up "
+                 f"{_fmt(s.get('wheel_spin_up_time_s'), '.3f', 's')}", command),
+        info_row("R5", "standstill time (braking to standstill)", "Fig. 15 (curves)",
+                 _fmt(s.get("stopping_time_s"), ".2f", "s"), command, value=s.get("stopping_time_s"), unit="s"),
+        info_row("R5", "stopping distance", "Fig. 15 (curves)", _fmt(s.get("stopping_distance_m"), ".1f", "m"), command,
+                 value=s.get("stopping_distance_m"), unit="m"),
+        info_row("R5", "force tracking, load cell vs command (loading to standstill)", "Fig. 14 (curves)",
+                 f"rms {_fmt((s.get('force_tracking_rms_n') or float('nan')) / 1e3, '.2f', 'kN')}, max "
+                 f"{_fmt((s.get('force_tracking_max_abs_n') or float('nan')) / 1e3, '.2f', 'kN')}", command,
+                 value=s.get("force_tracking_rms_n"), unit="N"),
+        info_row("R5", "brake engagement delay, peak EMA current i_q", "Fig. 15 (curves)",
+                 f"{_fmt(delay, '.3f', 's')} after the braking command; peak |i_q| {_fmt(iq, '.1f', 'A')}", command),
+    ]
+    return rows
+
+
+# ---- R6 ----------------------------------------------------------------------------------------------
+
+def r6_template() -> list[tuple[str, str, str, str]]:
+    out = []
+    for (lo, hi), tg, tl in R6_WINDOWS:
+        out.append(("R6", f"load-cell force / command gain at {lo:g}-{hi:g} m/s", "follows the command (Fig. 16-17)", tg.text))
+        out.append(("R6", f"load-cell force / command phase lag at {lo:g}-{hi:g} m/s",
+                    "minimal delay near 22 m/s (Fig. 17)", tl.text))
+    return out
+
+
+def rows_r6(run, command_for, *, bandwidth_5kn_hz: float | None = None) -> list[Row]:
+    """Gain and phase lag of `load_cell_force` over `force_cmd` (tracking.force_tracking_gain, 0.8-6 Hz)
+    on irregular-5mm-10m-60 in the two drum-speed windows. `command_for(lo, hi)` gives the command."""
+    rows = []
+    for ((lo, hi), tg, tl), (_, w_gain, p_gain, _), (_, w_lag, p_lag, _) in zip(R6_WINDOWS, r6_template()[0::2],
+                                                                                 r6_template()[1::2]):
+        g = run.tracking(lo, hi)
+        f_mid = 0.5 * (lo + hi) / 10.0
+        why = None
+        if bandwidth_5kn_hz is not None:
+            why = (f"R2: the ±5 kN closed-loop -3 dB bandwidth on the leg is {bandwidth_5kn_hz:.2f} Hz, the 10 m "
+                   f"pitch gives {lo / 10:.1f}-{hi / 10:.1f} Hz here")
+        if g.samples == 0:
+            why = f"the drum tip speed is never within {lo:g}-{hi:g} m/s while loaded"
+        cmd = command_for(lo, hi)
+        rows.append(check_row("R6", w_gain, p_gain, g.gain_db, tg, cmd, unit="dB",
+                              twin=f"{_fmt(g.gain_db, '+.2f', 'dB')} ({g.samples / 1e3:.2f} s, ~{f_mid:.1f} Hz)", why=why))
+        rows.append(check_row("R6", w_lag, p_lag, g.phase_lag_deg, tl, cmd, unit="deg",
+                              twin=f"{_fmt(g.phase_lag_deg, '.1f', 'deg')}", why=why))
+    return rows
+
+
+# ---- R7 ----------------------------------------------------------------------------------------------
+
+def disks_for_mass(rig, mass_factor: float) -> int:
+    """Inertia disks for an aircraft `mass_factor` times heavier: the drum's equivalent mass
+    (I_drum + g^2 N I_disk) / R^2 scaled by the factor from the rig's own (the baseline's 4 disks give
+    3000 kg, half the 6 t aircraft per braked wheel), rounded to whole disks (0-12)."""
+    d = rig.inertia_disks
+    per_disk = d.gear_ratio ** 2 * d.inertia_each
+    need = mass_factor * (rig.drum.inertia + per_disk * d.count)
+    return int(min(12, max(0, round((need - rig.drum.inertia) / per_disk))))
+
+
+def equivalent_mass(rig, count: int) -> float:
+    d = rig.inertia_disks
+    return (rig.drum.inertia + d.gear_ratio ** 2 * d.inertia_each * count) / (0.5 * rig.drum.diameter) ** 2
+
+
+def r7_template(factor: float) -> list[tuple[str, str, str, str]]:
+    p = f"+{(factor - 1) * 100:.0f} %"
+    return [("R7", f"{p} mass: tracking at {lo:g}-{hi:g} m/s", "still reproduced (Fig. 18)", "informational")
+            for (lo, hi), _, _ in R6_WINDOWS] + \
+           [("R7", f"{p} mass: braking", "-", "informational"),
+            ("R7", f"{p} mass: capability L_min(6 mm), L_min(20 mm) at 60 m/s", "still reproduced (§3.4)", "informational")]
+
+
+def rows_r7(factor: float, run, base_run, cap: dict | None, base_cap: dict | None, disks: int, eq_mass: float,
+            run_command_for, cap_command: str) -> list[Row]:
+    """One mass variant beside the baseline: R6's tracking figures (with whether R6's tolerances would
+    hold), braking, and the capability's L_min (the demand of the heavier aircraft against the same
+    closed-loop capability)."""
+    p = f"+{(factor - 1) * 100:.0f} %"
+    rows = []
+    for (lo, hi), tg, tl in R6_WINDOWS:
+        g = run.tracking(lo, hi) if run is not None else None
+        b = base_run.tracking(lo, hi) if base_run is not None else None
+        ok = g is not None and tg.accepts(g.gain_db) and tl.accepts(g.phase_lag_deg)
+        twin = "not computed" if g is None else (f"gain {_fmt(g.gain_db, '+.2f', 'dB')}, lag {_fmt(g.phase_lag_deg, '.1f', 'deg')}"
+                                                 f"; R6 tolerances {'met' if ok else 'not met'}")
+        if b is not None:
+            twin += f" (baseline {_fmt(b.gain_db, '+.2f', 'dB')}, {_fmt(b.phase_lag_deg, '.1f', 'deg')})"
+        rows.append(info_row("R7", f"{p} mass ({disks} disks): tracking at {lo:g}-{hi:g} m/s", "still reproduced (Fig. 18)",
+                             twin, run_command_for(lo, hi), completed=g is not None))
+    s = run.summary if run is not None else {}
+    stopped = bool(s.get("reached_standstill"))
+    bs = base_run.summary if base_run is not None else {}
+    rows.append(info_row(
+        "R7", f"{p} mass ({disks} disks, {eq_mass:.0f} kg equivalent at the drum): braking", "-",
+        f"standstill {'reached' if stopped else 'NOT reached'}: {_fmt(s.get('stopping_time_s'), '.1f', 's')}, "
+        f"{_fmt(s.get('stopping_distance_m'), '.0f', 'm')} (baseline {_fmt(bs.get('stopping_time_s'), '.1f', 's')}, "
+        f"{_fmt(bs.get('stopping_distance_m'), '.0f', 'm')})", run_command_for(None, None), completed=stopped,
+        why=None if stopped else "the run ended before standstill"))
+    if cap is not None:
+        l6, l20 = min_pitch_for(cap, 0.006), min_pitch_for(cap, 0.020)
+        txt = f"{_fmt(l6, '.1f', 'm') if l6 else 'never'}, {_fmt(l20, '.1f', 'm') if l20 else 'never'}"
+        if base_cap is not None:
+            b6, b20 = min_pitch_for(base_cap, 0.006), min_pitch_for(base_cap, 0.020)
+            txt += f" (baseline {_fmt(b6, '.1f', 'm') if b6 else 'never'}, {_fmt(b20, '.1f', 'm') if b20 else 'never'})"
+        rows.append(info_row("R7", f"{p} mass: capability L_min(6 mm), L_min(20 mm) at 60 m/s", "still reproduced (§3.4)",
+                             txt, cap_command))
+    return rows
+
+
+__all__ = ["rows_r1", "rows_r2", "rows_r3", "rows_r4", "rows_r5", "rows_r6", "rows_r7", "R1_TEMPLATE", "r2_template",
+           "R3_TEMPLATE", "R4_TEMPLATE", "R5_TEMPLATE", "r6_template", "r7_template", "disks_for_mass",
+           "equivalent_mass", "min_pitch_for", "sinusoid_profile", "sinusoid_iri", "failed_rows", "SOURCE"]

@@ -1,0 +1,472 @@
+"""`elisa-twin reproduce`: regenerate the paper's results R1-R7 (DESIGN §7) with the twin, in one command.
+
+    elisa-twin reproduce [--out DIR] [--quick] [--rig NAME] [--workers N] [--update-readme]
+
+Runs, in-process through the API (api.py, the same functions as the `analyze` and `run` commands):
+
+- R1 `analyze margins` (30 kN, 1 % valve; the closed-loop injection check in full mode only);
+- R2 `analyze closed-loop` on the leg (mean 30 kN) and on the locked fixture (mean 0 kN): ±5-50 kN over
+  0.2-30 Hz (quick: ±5 and ±50 kN at 10 frequencies, 1 settling + 2 analysed periods);
+- R3 `analyze gear-response`; R4 `analyze capability` on the R2 leg tests, the IRI of the sinusoidal
+  runways it reproduces (`runway iri` on the profiles written to DIR/capability/);
+- R5 `run landing-dry-55`; R6 `run irregular-5mm-10m-60` and `analyze tracking` of it; R7 the same run
+  with the aircraft mass +15 % and +30 % (and the inertia disks that mass needs) and the capability
+  for the heavier aircraft (R6, R7: full mode only, "not run in --quick").
+
+The scenario runs go on one background process while the analyses use `--workers` processes (with
+`--workers 1` everything runs in sequence). A step that fails gives failing rows with its error and
+the others go on. Writes into DIR (default runs/reproduce): report.md and report.json (one row per
+number: paper, twin, tolerance, status, the command that reproduces it), results_table.md (the
+README's table), the figures fig10_open_loop.png ... fig18_mass_variants.png, and each analysis' and
+run's own folder (margins/, closed-loop/, closed-loop-locked/, gear-response/, capability*/, runs/).
+`--update-readme` then puts results_table.md into README.md between `<!-- results:begin -->` and
+`<!-- results:end -->` (full mode only). Rows, tolerances and the paper's numbers: paper_results.py.
+Exit code 0 when every step ran (rows that fail their tolerance are results, not errors), 1 when a
+step raised (its rows fail with the error), 2 on bad input (one line, as the other commands).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shlex
+import subprocess
+import sys
+import tempfile
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+from ..errors import UserError
+from . import paper_results as P
+from .report import (FAIL, Row, failed_rows, not_run_row, replace_between_markers, report_json, report_markdown,
+                     results_table)
+
+FULL_AMPLITUDES = (5e3, 10e3, 20e3, 30e3, 40e3, 50e3)
+QUICK_AMPLITUDES = (5e3, 50e3)
+QUICK_FREQS = (0.6, 1.0, 1.6, 2.5, 4.0, 6.3, 8.0, 10.0, 12.5)       # Hz: both sides of 1 Hz and of 8.9 ± 0.9 Hz
+QUICK_GEAR_POINTS = 40            # frequencies of the gear-response curves in --quick (197 in full; R3 is the same)
+LEG_MEAN = 30e3                                                         # N, closed_loop.DEFAULT_MEAN
+LANDING = "landing-dry-55"
+IDS = ("R1", "R2", "R3", "R4", "R5", "R6", "R7")
+ROOT = Path(__file__).resolve().parents[2]
+README = ROOT / "README.md"
+
+FIGURES = {
+    "margins": "fig10_open_loop.png",
+    "closed-loop": "fig11_closed_loop.png",
+    "closed-loop-locked": "fig11_closed_loop_locked.png",
+    "gear-response": "fig12_gear_response.png",
+    "capability": "fig12-13_capability.png",
+    "landing": "fig14-15_landing.png",
+    "irregular": "fig16-17_irregular.png",
+    "mass": "fig18_mass_variants.png",
+}
+
+
+class _Progress:
+    def __init__(self, enabled: bool):
+        self.t0 = time.perf_counter()
+        self.enabled = enabled
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.t0
+
+    def __call__(self, msg: str) -> None:
+        if self.enabled:
+            sys.stderr.write(f"[{self.elapsed():6.1f} s] {msg}\n")
+            sys.stderr.flush()
+
+
+def _one_line(exc: BaseException) -> str:
+    text = exc.one_line() if isinstance(exc, UserError) else f"{type(exc).__name__}: {exc}"
+    return " ".join(text.split())[:300]
+
+
+def _git_commit() -> str | None:
+    if not (ROOT / ".git").exists():
+        return None
+    try:
+        head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True,
+                              timeout=10, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10, check=True).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head + (" (with uncommitted changes)" if dirty else "")
+
+
+def prepare_out(out: Path) -> None:
+    """DIR must be a writable folder, empty or a previous reproduce's (report.json); UserError otherwise."""
+    if out.exists() and not out.is_dir():
+        raise UserError("exists and is not a folder", file=str(out))
+    if out.is_dir() and any(out.iterdir()) and not (out / "report.json").is_file():
+        raise UserError("exists, is not empty and is not a previous reproduce folder (no report.json); choose "
+                        "another --out", file=str(out))
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=out, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        raise UserError(f"cannot write there ({exc.strerror or exc})", file=str(out)) from None
+
+
+def readme_markers_present(path: Path = README) -> None:
+    if not path.is_file():
+        raise UserError("no README.md next to the package (an installed copy has none)", file=str(path))
+    try:
+        replace_between_markers(path.read_text(encoding="utf-8"), "")
+    except ValueError as exc:
+        raise UserError(str(exc), file=str(path)) from None
+
+
+def update_readme(table: str, path: Path = README) -> None:
+    text = path.read_text(encoding="utf-8")
+    try:
+        path.write_text(replace_between_markers(text, table), encoding="utf-8")
+    except ValueError as exc:
+        raise UserError(str(exc), file=str(path)) from None
+
+
+# ---- the scenario runs (a background process) -------------------------------------------------------
+
+def _scenario_worker(scenario: str, sets: dict, out_dir: str) -> dict:
+    """Run a scenario and save it (no recording); returns its summary."""
+    from ..api import run
+    r = run(scenario, set=sets, progress=False)
+    r.save(out_dir, rerun=False)
+    return r.summary
+
+
+class _Runs:
+    """The scenario runs: on a one-process spawn pool next to the analyses (workers >= 2), or in sequence
+    when collected (workers = 1)."""
+
+    def __init__(self, jobs: dict, parallel: bool, progress: _Progress):
+        self.jobs, self.progress, self.futures, self.pool = jobs, progress, {}, None
+        self.started = {}
+        if parallel and jobs:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor
+            self.pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+            for key, (scenario, sets, out) in jobs.items():
+                self.futures[key] = self.pool.submit(_scenario_worker, scenario, sets, str(out))
+                self.futures[key].add_done_callback(lambda fu, key=key: self._done(key, fu))
+
+    def _done(self, key, fu) -> None:
+        if fu.cancelled():
+            return
+        err = fu.exception()
+        self.progress(f"run {key}: " + ("done" if err is None else f"FAILED ({_one_line(err)})"))
+
+    def get(self, key):
+        """The Run (loaded from its folder) or raises the run's error."""
+        from ..api import Run
+        scenario, sets, out = self.jobs[key]
+        if self.pool is None:
+            t = time.perf_counter()
+            _scenario_worker(scenario, sets, str(out))
+            self.progress(f"run {key}: done ({time.perf_counter() - t:.0f} s)")
+        else:
+            self.futures[key].result()
+        return Run.load(out)
+
+    def close(self, cancel: bool = False) -> None:
+        if self.pool is not None:
+            self.pool.shutdown(wait=not cancel, cancel_futures=cancel)
+            self.pool = None
+
+
+# ---- the report ------------------------------------------------------------------------------------
+
+class _Reproduction:
+    def __init__(self, out: Path, out_text: str, rig: str, quick: bool, workers: int, progress: _Progress):
+        from ..params import load_rig
+        self.out, self.D, self.rig_name, self.quick, self.workers, self.progress = out, out_text, rig, quick, workers, progress
+        self.rig = load_rig(rig)
+        self.rows: list[Row] = []
+        self.steps: list[dict] = []
+        self.figures: list[str] = []
+        self.docs: dict = {}
+        self.rig_opt = "" if rig == "baseline" else f" --rig {shlex.quote(rig)}"
+        self.run_rig = "" if rig == "baseline" else f" --set scenario.rig={shlex.quote(rig)}"
+
+    # commands ---------------------------------------------------------------------------------------
+    def d(self, sub: str) -> str:
+        return shlex.quote(f"{self.D.rstrip('/')}/{sub}")
+
+    def cmd_margins(self) -> str:
+        return f"elisa-twin analyze margins{self.rig_opt}{' --no-check' if self.quick else ''} --out {self.d('margins')}"
+
+    def cl_args(self, fixture: str):
+        amps = QUICK_AMPLITUDES if self.quick else FULL_AMPLITUDES
+        mean = 0.0 if fixture == "locked" else LEG_MEAN
+        freqs = list(QUICK_FREQS) if self.quick else None
+        return amps, mean, freqs
+
+    def cmd_closed_loop(self, fixture: str) -> str:
+        amps, mean, freqs = self.cl_args(fixture)
+        sub = "closed-loop-locked" if fixture == "locked" else "closed-loop"
+        opts = f" --fixture locked" if fixture == "locked" else ""
+        opts += f" --amplitudes {','.join(f'{a / 1e3:g}' for a in amps)}kN --mean {mean / 1e3:g}kN"
+        if freqs:
+            opts += f" --freqs {','.join(f'{f:g}' for f in freqs)} --quick"
+        return f"elisa-twin analyze closed-loop{self.rig_opt}{opts} --out {self.d(sub)}"
+
+    def cmd_gear(self) -> str:
+        return f"elisa-twin analyze gear-response{self.rig_opt} --out {self.d('gear-response')}"
+
+    def cmd_capability(self, factor: float = 1.0) -> str:
+        sub = "capability" if factor == 1.0 else f"capability-mass-{factor:g}"
+        mf = "" if factor == 1.0 else f" --mass-factor {factor:g}"
+        return (f"elisa-twin analyze capability --closed-loop {self.d('closed-loop/closed_loop.json')} --speed 60{mf} "
+                f"--out {self.d(sub)}")
+
+    def run_sets(self, factor: float = 1.0) -> dict:
+        sets = {} if self.rig_name == "baseline" else {"scenario.rig": self.rig_name}
+        if factor != 1.0:
+            sets["scenario.aircraft_model.mass_factor"] = factor
+            sets["inertia_disks.count"] = P.disks_for_mass(self.rig, factor)
+        return sets
+
+    def run_key(self, factor: float | None) -> str:
+        return LANDING if factor is None else (P.R6_SCENARIO if factor == 1.0 else f"irregular-mass-{factor:g}")
+
+    def cmd_run(self, factor: float | None, speeds=None) -> str:
+        key = self.run_key(factor)
+        scenario = LANDING if factor is None else P.R6_SCENARIO
+        sets = "" if factor in (None, 1.0) else \
+            (f" --set scenario.aircraft_model.mass_factor={factor:g}"
+             f" --set inertia_disks.count={P.disks_for_mass(self.rig, factor)}")
+        c = f"elisa-twin run {scenario}{self.run_rig}{sets} --no-rerun --out {self.d('runs/' + key)}"
+        if speeds and speeds[0] is not None:
+            c += f" && elisa-twin analyze tracking {self.d('runs/' + key)} --speeds {speeds[0]:g},{speeds[1]:g}"
+        return c
+
+    # steps ------------------------------------------------------------------------------------------
+    def step(self, name: str, fn, template_rows, command: str):
+        """Run one step; on an exception its rows fail with the error. Returns fn's result or None."""
+        t = time.perf_counter()
+        try:
+            result = fn()
+            self.steps.append({"name": name, "wall_s": time.perf_counter() - t, "ok": True})
+            self.progress(f"{name}: done ({time.perf_counter() - t:.0f} s)")
+            return result
+        except (KeyboardInterrupt, SystemExit):
+            raise
+        except Exception as exc:            # noqa: BLE001 - a failed step is a row, the others go on
+            err = _one_line(exc)
+            self.steps.append({"name": name, "wall_s": time.perf_counter() - t, "ok": False, "error": err})
+            self.progress(f"{name}: FAILED ({err})")
+            self.rows += failed_rows(template_rows, command, err)
+            return None
+
+    def skip(self, name: str, template_rows, commands) -> None:
+        """Rows not run in --quick; `commands`: one per template row (or one for all)."""
+        self.steps.append({"name": name, "wall_s": 0.0, "ok": False, "skipped": True})
+        commands = [commands] * len(template_rows) if isinstance(commands, str) else commands
+        self.rows += [not_run_row(i, w, p, t, c) for (i, w, p, t), c in zip(template_rows, commands)]
+        self.progress(f"{name}: not run in --quick")
+
+    def figure(self, key: str, fig) -> None:
+        import matplotlib.pyplot as plt
+        name = FIGURES[key]
+        fig.savefig(self.out / name, dpi=110)
+        plt.close(fig)
+        self.figures.append(name)
+
+    def r1(self):
+        from .. import api
+        a = api.margins(self.rig_name, check=not self.quick, out=self.out / "margins", workers=self.workers)
+        self.figure("margins", a.plot())
+        self.rows += P.rows_r1(a.doc, self.cmd_margins(), quick=self.quick)
+        return a.doc
+
+    def r2(self, fixture: str):
+        from .. import api
+        amps, mean, freqs = self.cl_args(fixture)
+        sub = "closed-loop-locked" if fixture == "locked" else "closed-loop"
+        a = api.closed_loop(self.rig_name, amplitudes=amps, mean=mean, freqs=freqs, fixture=fixture, quick=self.quick,
+                            out=self.out / sub, workers=self.workers, progress=False)
+        self.figure(sub, a.plot())
+        self.rows += P.rows_r2(a.doc, self.cmd_closed_loop(fixture), quick=self.quick)
+        return a.doc
+
+    def r3(self):
+        from .. import api
+        kw = {"n_points": QUICK_GEAR_POINTS} if self.quick else {}
+        a = api.gear_response(out=self.out / "gear-response", rig=self.rig, **kw)
+        self.figure("gear-response", a.plot())
+        self.rows += P.rows_r3(a.doc, self.cmd_gear())
+        return a.doc
+
+    def capability(self, cl_doc: dict, factor: float = 1.0):
+        from .. import api
+        from ..command.aircraft import load_aircraft, with_mass_factor
+        sub = "capability" if factor == 1.0 else f"capability-mass-{factor:g}"
+        aircraft = None if factor == 1.0 else with_mass_factor(load_aircraft(), factor)
+        return api.capability(cl_doc, out=self.out / sub, speed=P.R4_SPEED, aircraft=aircraft)
+
+    def r4(self, cl_doc: dict):
+        a = self.capability(cl_doc)
+        self.figure("capability", a.plot())
+        iri_cmds = []
+        for pitch in P.R4_IRI_PITCHES:                  # the profiles behind the IRI row, for `runway iri`
+            x, z = P.sinusoid_profile(P.reproducible_x0(a.doc, pitch), pitch)
+            path = self.out / "capability" / f"runway-{pitch:g}m.csv"
+            path.write_text("distance_m,elevation_m\n" + "".join(f"{u:.6g},{v:.9g}\n" for u, v in zip(x, z)))
+            iri_cmds.append(f"elisa-twin runway iri {self.d(f'capability/runway-{pitch:g}m.csv')}")
+        self.rows += P.rows_r4(a.doc, self.cmd_capability(), "; ".join(iri_cmds))
+        return a.doc
+
+    def r5(self, runs: _Runs):
+        from .run_figures import landing_figure
+        run = runs.get(LANDING)
+        self.figure("landing", landing_figure(run))
+        self.rows += P.rows_r5(run, self.cmd_run(None))
+        return run
+
+    def r6(self, runs: _Runs):
+        from .run_figures import irregular_figure
+        run = runs.get(P.R6_SCENARIO)
+        self.figure("irregular", irregular_figure(run, [w for w, _, _ in P.R6_WINDOWS]))
+        a5 = P._amp(self.docs.get("closed-loop") or {}, 5e3)
+        self.rows += P.rows_r6(run, lambda lo, hi: self.cmd_run(1.0, (lo, hi)),
+                               bandwidth_5kn_hz=None if a5 is None else a5["bandwidth_hz"])
+        return run
+
+    def r7(self, runs: _Runs, base_run, cl_doc):
+        from .run_figures import mass_variants_figure
+        base_cap = self.docs.get("capability")
+        all_runs, caps = {1.0: base_run}, {1.0: base_cap}
+        for f in P.R7_MASS_FACTORS:
+            name = f"R7 mass x{f:g}"
+            run = self.step(f"{name} run", lambda f=f: runs.get(self.run_key(f)), [], self.cmd_run(f))
+            cap = None
+            if cl_doc is not None:
+                cap = self.step(f"{name} capability", lambda f=f: self.capability(cl_doc, f).doc, [],
+                                self.cmd_capability(f))
+            all_runs[f], caps[f] = run, cap
+            if run is None:
+                self.rows += failed_rows(P.r7_template(f), self.cmd_run(f), "the run failed (see the steps)")
+                continue
+            disks = P.disks_for_mass(self.rig, f)
+            self.rows += P.rows_r7(f, run, base_run, cap, base_cap, disks, P.equivalent_mass(self.rig, disks),
+                                   lambda lo, hi, f=f: self.cmd_run(f, (lo, hi)), self.cmd_capability(f))
+        self.figure("mass", mass_variants_figure(all_runs, caps))
+
+    def run_all(self) -> None:
+        jobs = {LANDING: (LANDING, self.run_sets(), self.out / "runs" / LANDING)}
+        if not self.quick:
+            for f in (1.0,) + P.R7_MASS_FACTORS:
+                jobs[self.run_key(f)] = (P.R6_SCENARIO, self.run_sets(f), self.out / "runs" / self.run_key(f))
+        runs = _Runs(jobs, self.workers >= 2, self.progress)
+        self.progress(f"{'quick' if self.quick else 'full'} reproduction into {self.out}/ (rig {self.rig_name}, "
+                      f"{self.workers} workers" + (f", {len(jobs)} scenario run(s) on a background process)"
+                                                   if runs.pool else ")"))
+        try:
+            self.docs["margins"] = self.step("R1 analyze margins", self.r1, P.R1_TEMPLATE, self.cmd_margins())
+            for fixture, key in (("free", "closed-loop"), ("locked", "closed-loop-locked")):
+                label = P.r2_label(fixture, 0.0 if fixture == "locked" else LEG_MEAN)
+                self.docs[key] = self.step(f"R2 analyze closed-loop ({label})", lambda fx=fixture: self.r2(fx),
+                                           P.r2_template(label), self.cmd_closed_loop(fixture))
+            self.docs["gear-response"] = self.step("R3 analyze gear-response", self.r3, P.R3_TEMPLATE, self.cmd_gear())
+            cl = self.docs.get("closed-loop")
+            if cl is not None:
+                self.docs["capability"] = self.step("R4 analyze capability", lambda: self.r4(cl), P.R4_TEMPLATE,
+                                                    self.cmd_capability())
+            else:
+                self.rows += failed_rows(P.R4_TEMPLATE, self.cmd_capability(), "R2's closed-loop tests failed")
+            self.step("R5 run landing-dry-55", lambda: self.r5(runs), P.R5_TEMPLATE, self.cmd_run(None))
+            if self.quick:
+                windows = [w for w, _, _ in P.R6_WINDOWS]
+                self.skip("R6 run irregular-5mm-10m-60", P.r6_template(),
+                          [self.cmd_run(1.0, w) for w in windows for _ in range(2)])
+                for f in P.R7_MASS_FACTORS:
+                    self.skip(f"R7 mass x{f:g}", P.r7_template(f),
+                              [self.cmd_run(f, w) for w in windows] + [self.cmd_run(f), self.cmd_capability(f)])
+            else:
+                base = self.step("R6 run irregular-5mm-10m-60", lambda: self.r6(runs), P.r6_template(),
+                                 self.cmd_run(1.0, (19, 25)))
+                self.r7(runs, base, cl)
+        except BaseException:
+            runs.close(cancel=True)
+            raise
+        runs.close()
+        order = {i: k for k, i in enumerate(IDS)}
+        self.rows.sort(key=lambda r: order.get(r.id, len(IDS)))      # stable: within an id, as made
+
+
+def reproduce(out: str | Path = "runs/reproduce", *, quick: bool = False, rig: str = "baseline", workers: int = 2,
+              progress: bool = True, update_readme_table: bool = False, command: str | None = None) -> dict:
+    """Regenerate R1-R7 into `out` (module docstring); returns the report.json document."""
+    import matplotlib
+    matplotlib.use("Agg")
+    if not isinstance(workers, int) or workers < 1:
+        raise UserError("must be at least 1", key="--workers")
+    if update_readme_table:
+        if quick:
+            raise UserError("--update-readme takes the table of a full run only (drop --quick)", key="--update-readme")
+        readme_markers_present()
+    out_text = str(out)
+    out = Path(out)
+    pr = _Progress(progress)
+    rep = _Reproduction(out, out_text, rig, quick, workers, pr)       # loads the rig: a bad name fails here
+    prepare_out(out)
+    rep.run_all()
+    from ..outputs import machine_info
+    header = {
+        "generated": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "command": command or ("elisa-twin reproduce" + (" --quick" if quick else "") +
+                               (f" --rig {rig}" if rig != "baseline" else "") + f" --workers {workers} --out {out_text}"),
+        "mode": "quick" if quick else "full", "rig": rig, "workers": workers,
+        "git_commit": _git_commit(), "machine": machine_info(),
+        "wall_time_s": pr.elapsed(), "steps": rep.steps, "figures": rep.figures,
+        "paper": "De Martin, Jacazio, Sorli, Aerospace 2022, 9, 114",
+    }
+    rows = rep.rows
+    doc = report_json(rows, header)
+    (out / "report.json").write_text(json.dumps(doc, indent=2, allow_nan=False, default=_json_default) + "\n")
+    (out / "report.md").write_text(report_markdown(rows, header), encoding="utf-8")
+    table = results_table(rows, header, out_text)
+    (out / "results_table.md").write_text(table, encoding="utf-8")
+    if update_readme_table:
+        update_readme(table)
+    fails = sum(r.status == FAIL for r in rows)
+    pr(f"wrote {out}/report.md, report.json, results_table.md and {len(rep.figures)} figures: {len(rows)} rows, "
+       f"{fails} fail" + ("; README.md updated" if update_readme_table else ""))
+    return doc
+
+
+def _json_default(x):
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if hasattr(x, "item"):
+        return x.item()
+    raise TypeError(f"not JSON serializable: {type(x).__name__}")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of `elisa-twin reproduce` (registered in elisa_twin/cli.py)."""
+    p.add_argument("--out", default="runs/reproduce", help="output folder (default runs/reproduce)")
+    p.add_argument("--quick", action="store_true", help="fewer amplitudes and frequencies, no R6/R7 runs (~2 min)")
+    p.add_argument("--rig", default="baseline", help="shipped rig name or path (default baseline)")
+    p.add_argument("--workers", type=int, default=2, help="processes for the analyses (default 2)")
+    p.add_argument("--update-readme", action="store_true",
+                   help="put the results table into README.md between the results markers (full mode only)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+
+
+def main_reproduce(a: argparse.Namespace) -> int:
+    argv = [f"--out {shlex.quote(a.out)}"] + (["--quick"] if a.quick else []) + \
+        ([f"--rig {shlex.quote(a.rig)}"] if a.rig != "baseline" else []) + [f"--workers {a.workers}"] + \
+        (["--update-readme"] if a.update_readme else [])
+    doc = reproduce(a.out, quick=a.quick, rig=a.rig, workers=a.workers, progress=not a.quiet,
+                    update_readme_table=a.update_readme, command="elisa-twin reproduce " + " ".join(argv))
+    c = doc["counts"]
+    errors = [s for s in doc["steps"] if not s.get("ok") and not s.get("skipped")]
+    print(f"wrote {a.out}/ (report.md, report.json, results_table.md, {len(doc['figures'])} figures): "
+          f"{c['pass']} pass, {c['fail']} fail, {c['not run']} not run in {doc['wall_time_s']:.0f} s"
+          + (f"; {len(errors)} step(s) raised: {', '.join(s['name'] for s in errors)}" if errors else ""))
+    return 1 if errors else 0
