@@ -100,10 +100,12 @@ class HydraulicCylinder(Model):
     dead_volume_1: Q("m^3", gt=0)
     dead_volume_2: Q("m^3", gt=0)
     leakage_coefficient: Q("m^3/(s*Pa)", ge=0)
+    through_rod: bool = False                       # true: double-rod cylinder, both chambers the annulus
 
 
 class Bypass(Model):
-    diameter: Q("m", ge=0)                          # 0 closes the by-pass
+    diameter: Q("m", ge=0)                          # 0 closes the by-pass; else the metering area pi d^2 / 4
+    hydraulic_diameter: Q("m", ge=0) = 0.0          # of the passages (a capillary's); 0: the diameter
     discharge_coefficient: Q("", gt=0, le=1)
     critical_flow_number: Q("", gt=0)
 
@@ -145,6 +147,7 @@ class ForceLoop(Model):
     k_0: Q("", gt=0)
     rate_ff_max: Q("", ge=0)
     derivative_filter: Q("s", ge=0)
+    k_f_lead: Q("s", ge=0) = 0.0                     # lead of the K_F feed-forward (0 = eq. 1 as printed)
 
 
 class Compensation(Model):

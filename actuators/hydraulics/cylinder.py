@@ -77,12 +77,14 @@ class Cylinder:
 
     @classmethod
     def from_bore(cls, bore: float, rod: float, stroke: float, dead_volume_1: float,
-                  dead_volume_2: float, leakage_coefficient: float) -> "Cylinder":
-        """A single-rod cylinder of `bore` and `rod` diameters [m]."""
+                  dead_volume_2: float, leakage_coefficient: float, through_rod: bool = False) -> "Cylinder":
+        """A cylinder of `bore` and `rod` diameters [m]: single-rod (A1 = bore area, A2 = annulus), or with
+        `through_rod` a double-rod (through-rod, symmetric) one with the rod on both sides, A1 = A2 = annulus."""
         if not (math.isfinite(bore) and math.isfinite(rod) and 0.0 < rod < bore):
             raise ValueError(f"Cylinder.rod must satisfy 0 < rod < bore, got bore={bore!r}, rod={rod!r}")
-        a1 = math.pi / 4.0 * bore ** 2
-        return cls(piston_area=a1, annulus_area=a1 - math.pi / 4.0 * rod ** 2, stroke=stroke,
+        annulus = math.pi / 4.0 * (bore ** 2 - rod ** 2)
+        a1 = annulus if through_rod else math.pi / 4.0 * bore ** 2
+        return cls(piston_area=a1, annulus_area=annulus, stroke=stroke,
                    dead_volume_1=dead_volume_1, dead_volume_2=dead_volume_2,
                    leakage_coefficient=leakage_coefficient)
 

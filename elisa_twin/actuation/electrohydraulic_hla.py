@@ -62,9 +62,10 @@ def hla_params(rig: Rig) -> HlaParams:
     valve = Servovalve(**h.servovalve.model_dump())
     cyl = Cylinder.from_bore(bore=rig.hla.bore_diameter, rod=h.cylinder.rod_diameter, stroke=rig.hla.stroke,
                              dead_volume_1=h.cylinder.dead_volume_1, dead_volume_2=h.cylinder.dead_volume_2,
-                             leakage_coefficient=h.cylinder.leakage_coefficient)
+                             leakage_coefficient=h.cylinder.leakage_coefficient, through_rod=h.cylinder.through_rod)
     d = h.bypass.diameter
-    bypass = Orifice(area=math.pi / 4 * d ** 2, hydraulic_diameter=max(d, 1e-6),
+    d_h = h.bypass.hydraulic_diameter if h.bypass.hydraulic_diameter > 0 else max(d, 1e-6)
+    bypass = Orifice(area=math.pi / 4 * d ** 2, hydraulic_diameter=d_h,
                      discharge_coefficient=h.bypass.discharge_coefficient,
                      critical_flow_number=h.bypass.critical_flow_number)
     friction = SealFriction(**h.seal_friction.model_dump())

@@ -8,7 +8,8 @@ loaded equilibrium). For every candidate (K_I, K_P, K_D, K_F) of a grid, with K_
 K_0, delay and derivative filter, the loop and the set response follow by linear composition:
 
     C(z)   = K_0 [K_I T / (1 - z^-1) + K_P + K_D a (1 - z^-1) / (T (1 - (1 - a) z^-1))]   feedback part
-    S(z)   = K_0 [K_I T / (1 - z^-1) + K_F]                                                set part
+    S(z)   = K_0 [K_I T / (1 - z^-1) + K_F (1 + tau_F D(z))]                               set part, D the
+                                                                    filtered derivative, tau_F `k_f_lead`
     L_l    = C z^-n_d G_l,        T_l = S z^-n_d G_l / (1 + L_l)
 
 GM and PM of L_l come from python-control (`margins.margins`); the -3 dB bandwidth (first crossing)
@@ -64,7 +65,10 @@ def set_response_frf(gains, T: float, n_delay: int, freqs: np.ndarray, G: np.nda
     f = np.asarray(freqs, float)
     delay = np.exp(-2j * np.pi * f * T * n_delay)
     C = force_controller_frf(gains, T, f)
-    S = force_controller_frf(dataclasses.replace(gains, k_p=0.0, k_d=0.0), T, f) + gains.k_0 * gains.k_f
+    z1 = np.exp(-2j * np.pi * f * T)
+    a = T / (gains.derivative_filter + T) if gains.derivative_filter > 0 else 1.0
+    lead = 1.0 + gains.k_f_lead * a * (1 - z1) / (T * (1 - (1 - a) * z1))   # K_F (F_c + tau_F dF_c/dt)
+    S = force_controller_frf(dataclasses.replace(gains, k_p=0.0, k_d=0.0), T, f) + gains.k_0 * gains.k_f * lead
     L = C * delay * G
     return L, S * delay * G / (1.0 + L)
 

@@ -39,10 +39,11 @@ integral loop has less phase. 1 % is kept as the R1 level, the analogue of a lin
 point with the friction regularised; `loop_design.py` evaluates gains over several levels.
 
 Operating point: 30 kN by default (`DEFAULT_FORCE`), the mean of the closed-loop sine tests and near
-the 26.5 kN static load of the landing. Not 20 kN: in this single-rod cylinder (A1/A2 = 1.64, ~105 bar
-in both chambers at 20 kN) p1 - p2 crosses zero near 20 kN, where the turbulent by-pass's
-incremental conductance dQ/dp ~ 1/sqrt(|p1 - p2|) peaks and the small-signal plant turns high-pass
-(no gain crossover at all with the calibrated by-pass) — a degenerate point, not a representative one.
+the 26.5 kN static load of the landing. With the baseline's double-rod HLA and laminar by-pass (issue 11)
+the plant is nearly the same at every mean (10 / 25 / 45 kN: GM 37.0 / 38.1 / 39.3 dB, PM 62 / 70 / 57
+deg); with the single-rod option (`hydraulics.cylinder.through_rod = false`, A1/A2 = 1.64) p1 - p2 crosses
+zero near 20 kN, where a turbulent by-pass's incremental conductance dQ/dp ~ 1/sqrt(|p1 - p2|) peaks
+and the small-signal plant turns high-pass — a degenerate point, not a representative one.
 
 `analyze_margins(rig, out_dir, force)` writes margins.json (the margins beside the paper's 25.6 dB /
 82.7 deg, the crossover frequencies, the operating point, the cross-check), open_loop.csv

@@ -5,6 +5,11 @@
 - integral on the error between the force set F_c and the load-cell feedback F_z;
 - proportional and derivative on the feedback only (no derivative kick on set changes);
 - feed-forward K_F of the set;
+- optionally (`k_f_lead` tau_F > 0, not in the paper) the feed-forward with a lead, K_F (F_c + tau_F dF_c/dt):
+  the inverse of the plant's first-order lag, so that the valve already passes the flow that the
+  oil column's compression and the by-pass need while the set rises (with the laminar by-pass of
+  conductance C the blocked-load plant is F/Q = (A / C) / (1 + s A^2 / (k_h C)), k_h the oil-column
+  stiffness; tau_F = A^2 / (k_h C) plus the valve's lag). tau_F = 0 is eq. (1) as printed;
 - the time derivative of |F_c| times K_x, saturated between 0 and `rate_ff_max`, raises the
   gain K_0 when the set changes quickly (§2.2: "to increase the system response to quick
   variations of the set").
@@ -32,6 +37,7 @@ class ForceLoopGains:
     k_0: float               # -
     rate_ff_max: float       # -, upper saturation of K_x d|F_c|/dt
     derivative_filter: float  # s
+    k_f_lead: float = 0.0     # s, tau_F
 
     def __post_init__(self):
         for name in self.__dataclass_fields__:
@@ -54,6 +60,8 @@ class ForceLoop:
         self._abs_cmd_prev = abs(f_cmd)
         self._d_meas = 0.0
         self._d_cmd = 0.0
+        self._f_cmd_prev = f_cmd
+        self._d_set = 0.0
         self.u = 0.0
         self.gain = self.g.k_0
 
@@ -68,12 +76,17 @@ class ForceLoop:
         self._d_meas += a * ((f_meas - self._f_prev) / T - self._d_meas)
         self._d_cmd += a * ((abs(f_cmd) - self._abs_cmd_prev) / T - self._d_cmd)
         self._f_prev, self._abs_cmd_prev = f_meas, abs(f_cmd)
+        f_ff = f_cmd
+        if g.k_f_lead > 0:
+            self._d_set += a * ((f_cmd - self._f_cmd_prev) / T - self._d_set)
+            f_ff = f_cmd + g.k_f_lead * self._d_set
+        self._f_cmd_prev = f_cmd
         err = f_cmd - f_meas
         self.gain = min(max(g.k_x * self._d_cmd, 0.0), g.rate_ff_max) + g.k_0
         trial = self.integral + g.k_i * err * T
-        u = (trial + g.k_f * f_cmd - g.k_p * f_meas - g.k_d * self._d_meas) * self.gain
+        u = (trial + g.k_f * f_ff - g.k_p * f_meas - g.k_d * self._d_meas) * self.gain
         if (u > u_hi and err > 0) or (u < u_lo and err < 0):
-            u = (self.integral + g.k_f * f_cmd - g.k_p * f_meas - g.k_d * self._d_meas) * self.gain
+            u = (self.integral + g.k_f * f_ff - g.k_p * f_meas - g.k_d * self._d_meas) * self.gain
         else:
             self.integral = trial
         self.u = min(max(u, u_lo), u_hi)

@@ -54,23 +54,23 @@ def test_low_frequency_gain_is_unity(rig):
 
 @pytest.mark.slow
 def test_closed_loop_bandwidths(rig, tmp_path):
-    """R2 as reached, not as in the paper (see [force_loop] in data/rigs/baseline.toml and the report).
+    """R2 on the loaded leg (mean 30 kN; see [force_loop] and [compensation] in data/rigs/baseline.toml).
 
-    Paper: 8.9 Hz at +-5 kN, below 1 Hz above 40 kN, peaks < 1 dB. Twin (mean 30 kN): 1.9 Hz at +-5 kN
-    with a +4.0 dB peak at ~1.1 Hz, 0.84 Hz at +-50 kN. The GM of R1 keeps the loop crossover below
-    1 Hz; above it a kN-level command meets a flow-controlled, integrating plant (the turbulent by-pass
-    damps only small swings) with the platform's antiresonance on the leg at ~6 Hz, so eq. (1) has
-    nothing left to lift the +-5 kN response, and the integral loop peaks where that plant integrates."""
-    freqs = CL.default_freqs(0.3, 8.0, 6)
+    Paper: 8.9 Hz at +-5 kN, below 1 Hz above 40 kN, peaks < 1 dB. Twin (default grid, 0.2-30 Hz):
+    7.0 Hz at +-5 kN with peaks < 0.2 dB, 0.94 Hz at +-40 kN, 0.53 Hz at +-50 kN. Above ~6 Hz (the
+    platform-on-leg mode) the +-5 kN response sits at -2..-4.5 dB up to 21 Hz, so its first -3 dB
+    crossing is the number a small change moves: 7.0 Hz is a fail of R2's 8.9 +- 0.9 Hz, not widened."""
+    freqs = CL.default_freqs(0.3, 12.0, 6)
     doc = CL.analyze_closed_loop(rig, tmp_path, amplitudes=(5e3, 50e3), freqs=freqs, workers=2, progress=False)
+    print({a["amplitude_n"]: (a["bandwidth_hz"], a["peak_gain_db"]) for a in doc["amplitudes"]})
     assert json.loads((tmp_path / "closed_loop.json").read_text())["mean_n"] == CL.DEFAULT_MEAN
     lines = (tmp_path / "closed_loop.csv").read_text().splitlines()
     assert lines[0] == "amplitude_n,freq_hz,gain_db,phase_deg" and len(lines) == 1 + 2 * freqs.size
     assert (tmp_path / "closed_loop.png").stat().st_size > 10_000
     a5, a50 = doc["amplitudes"]
     assert abs(a5["low_freq_gain_db"]) < 0.5
-    assert a5["bandwidth_hz"] == pytest.approx(1.9, abs=0.5)          # paper 8.9 Hz: not reached
-    assert a5["peak_gain_db"] < 5.0                                     # paper < 1 dB: not reached (+4.0 dB)
+    assert a5["bandwidth_hz"] == pytest.approx(7.0, abs=0.7)          # paper 8.9 +- 0.9 Hz: not reached
+    assert a5["peak_gain_db"] < 1.0                                     # paper < 1 dB
     assert a50["contact_lost"]                                          # 30 kN - 50 kN lifts the wheel
     assert a50["bandwidth_hz"] < 1.0                                    # paper: below 1 Hz above 40 kN
     assert a50["bandwidth_hz"] < a5["bandwidth_hz"]                     # decreasing with amplitude

@@ -27,10 +27,10 @@ def test_locked_fixture_starts_at_rest_holding_the_force(locked):
 
 
 def test_blocked_load_follows_a_slow_sine_at_any_mean(locked):
-    """+-5 kN at 1 Hz about 0 kN: within 0.5 dB and 20 deg (measured +0.02 dB, -15 deg), no contact
-    flag (the wheel is clear by design)."""
+    """+-5 kN at 1 Hz about 0 kN: within R6's 1 dB and 15 deg (measured +0.48 dB, +2.9 deg: the K_F
+    feed-forward and its lead, tuned on the loaded leg), no contact flag (the wheel is clear by design)."""
     c = run_case(locked, 0.0, 5e3, 1.0)
-    assert abs(c["gain_db"]) < 0.5 and -20.0 < c["phase_deg"] < 0.0
+    assert abs(c["gain_db"]) < 1.0 and abs(c["phase_deg"]) < 15.0
     assert not c["contact_lost"]
 
 

@@ -25,7 +25,7 @@ def rig():
 
 
 def _gains(rig, **kw):
-    return dataclasses.replace(force_loop_gains(rig), k_x=0.0, **kw)
+    return dataclasses.replace(force_loop_gains(rig), **{"k_x": 0.0, "k_f_lead": 0.0, **kw})
 
 
 def test_set_response_is_the_closed_loop_of_eq1(rig):
@@ -37,6 +37,13 @@ def test_set_response_is_the_closed_loop_of_eq1(rig):
     C = force_controller_frf(g, T, F) * np.exp(-2j * np.pi * F * T)
     assert np.allclose(L, C * G, rtol=1e-12)
     assert np.allclose(Tset, L / (1 + L), rtol=1e-12)
+    # the feed-forward's lead multiplies K_F by 1 + tau_F D(z), D the filtered derivative
+    tau = 0.014
+    _, T_lead = LD.set_response_frf(dataclasses.replace(g, k_f_lead=tau), T, 1, F, G)
+    z1 = np.exp(-2j * np.pi * F * T)
+    a = T / (g.derivative_filter + T)
+    D = a * (1 - z1) / (T * (1 - (1 - a) * z1))
+    assert np.allclose(T_lead - Tset, g.k_f * tau * D * np.exp(-2j * np.pi * F * T) * G / (1 + L), rtol=1e-9)
 
 
 def _flat(g0):
@@ -86,15 +93,16 @@ def test_search_picks_the_widest_admissible_candidate(rig):
 
 @pytest.mark.slow
 def test_baseline_loop_design_files(rig, tmp_path):
-    """On the twin's plant (two levels, a small grid): the files, and the finding of issue 3 — with
-    GM >= 25.6 dB at every level, no candidate reaches the paper's 8.9 Hz."""
+    """On the twin's plant (two levels, a small grid): the files, the calibrated baseline's figures per
+    level (measured: GM 38.3 / 40.1 dB, PM 65.8 / 79.9 deg at 1 / 3 % valve), and that the grid's gains
+    (the scale of eq. (1) alone before issue 11: K_I >= 2.2e-4) all break GM >= 25.6 dB on the
+    compensated plant, whose gain is ~6 dB higher."""
     grid = {"k_i": (2.2e-4, 1e-3), "k_p": (0.0, 2e-6), "k_d": (0.0,), "k_f": (0.0, 4e-5)}
     doc = LD.analyze_loop_design(rig, tmp_path, levels=(0.01, 0.03), grid=grid, pm_min=0.0, progress=None)
     assert {p.name for p in tmp_path.iterdir()} == {"loop_design.json", "candidates.csv", "loop_design.png"}
     assert json.loads((tmp_path / "loop_design.json").read_text())["candidates"] == 8
     base = doc["baseline"]["per_level"]
-    assert base["0.01"]["gain_margin_db"] == pytest.approx(25.6, abs=1.0)     # R1 at the margins' level
-    assert base["0.01"]["phase_margin_deg"] == pytest.approx(82.7, abs=5.0)
-    assert base["0.03"]["phase_margin_deg"] < 65.0                         # the sliding strut: less phase
-    best = doc["best"]
-    assert best is None or best["worst"]["bandwidth_hz"] < LD.PAPER_BANDWIDTH_HZ / 2
+    assert base["0.01"]["gain_margin_db"] == pytest.approx(38.3, abs=1.0)     # R1 at the margins' level
+    assert base["0.01"]["phase_margin_deg"] == pytest.approx(65.8, abs=5.0)
+    assert base["0.03"]["phase_margin_deg"] == pytest.approx(79.9, abs=5.0)  # the compensated plant: more phase
+    assert doc["best"] is None

@@ -30,7 +30,7 @@ def _settle(comp, x0, v, p1, p2, u_last, n=200):
 
 
 def test_all_gains_zero_is_equation_1_alone(baseline):
-    comp = _comp(baseline)
+    comp = _comp(baseline, velocity_gain=0.0, pressure_feedback_gain="0 1/N")
     assert not comp.p.active
     assert _settle(comp, 0.0, 0.05, 120e5, 90e5, 0.1) == 0.0
 
@@ -93,13 +93,16 @@ def test_pressure_feedback_is_a_first_order_high_pass(baseline):
 
 
 def test_velocity_compensation_lifts_the_loaded_plant_phase(baseline):
-    """Measured (issue 11): at 30 kN, 3 % valve, 0.88 Hz the plant F_z / d lags 37 deg with eq. (1)
-    alone and 28 deg with the velocity compensation: the motion's flow no longer comes out of the force."""
+    """Measured (issue 11, double-rod HLA, laminar by-pass): at 30 kN, 3 % valve, 0.88 Hz the plant F_z / d
+    lags 42.6 deg with eq. (1) alone and 9.5 deg with the velocity compensation, and its gain doubles
+    (6.5e4 -> 1.25e5 N per unit valve): the motion's flow no longer comes out of the force."""
     from elisa_twin.analysis.margins import Excitation, plant_frf
     exc = Excitation(amplitude=0.03)
-    off = plant_frf(baseline, 30e3, exc, freqs=[0.88]).H[0]
-    rig = load_rig("baseline", {"compensation.velocity_gain": 1.0})
-    on = plant_frf(rig, 30e3, exc, freqs=[0.88]).H[0]
+    assert baseline.compensation.velocity_gain == 1.0
+    off = plant_frf(load_rig("baseline", {"compensation.velocity_gain": 0.0}), 30e3, exc, freqs=[0.88]).H[0]
+    on = plant_frf(baseline, 30e3, exc, freqs=[0.88]).H[0]
     lag_off, lag_on = -np.degrees(np.angle(off)), -np.degrees(np.angle(on))
-    assert lag_off - lag_on > 5.0, (lag_off, lag_on)
-    assert abs(on) > abs(off)
+    print(f"lag off {lag_off:.1f} deg, on {lag_on:.1f} deg, |G| off {abs(off):.4g}, on {abs(on):.4g}")
+    assert lag_off - lag_on > 20.0, (lag_off, lag_on)
+    assert lag_on < 20.0
+    assert abs(on) > 1.5 * abs(off)

@@ -72,7 +72,7 @@ def test_variants_change_the_built_model(baseline):
 def test_adapter_resolves_all_names(baseline):
     a = RigAdapter.resolve(build_model(baseline))
     assert len(a.qpos_adr) == len(JOINTS) and len(a.ctrl_adr) == len(ACTUATORS)
-    assert a.moving_mass() == pytest.approx(25 + 350 + 45 + 22 + 18)
+    assert a.moving_mass() == pytest.approx(baseline.hla.rod_mass + 350 + 45 + 22 + 18)
 
 
 @pytest.mark.parametrize("count", [0, 4, 6])

@@ -47,31 +47,33 @@ def test_load_cell_bias_puts_the_true_force_below_the_command():
 
 
 def test_valve_null_bias_is_taken_up_by_the_integral(sine_healthy):
-    """+2 % null shift: eq. (1)'s output settles 0.02 lower, the tracking is unchanged (within 1 %)."""
+    """+2 % null shift: eq. (1)'s output settles 0.02 lower; the tracking error grows by less than 5 %
+    (measured +2.9 %: the slow integral under the feed-forward takes the bias up over ~3 s)."""
     faulty = et.run("fault-valve-null-bias", progress=False)
     shift = np.mean(_win(faulty, "force_loop_cmd", 5, 6)) - np.mean(_win(sine_healthy, "force_loop_cmd", 5, 6))
     assert shift == pytest.approx(-0.02, abs=0.002)
     rms = [np.sqrt(np.mean((_win(r, "load_cell_force", 4, 6) - _win(r, "force_cmd", 4, 6)) ** 2))
            for r in (faulty, sine_healthy)]
-    assert rms[0] == pytest.approx(rms[1], rel=0.01)
+    assert rms[1] <= rms[0] < 1.05 * rms[1]
 
 
 def test_rt_overrun_lags_a_little_more_and_stays_stable(sine_healthy):
     faulty = et.run("fault-rt-overrun", progress=False)
     rms = [np.sqrt(np.mean((_win(r, "load_cell_force", 4, 6) - _win(r, "force_cmd", 4, 6)) ** 2))
            for r in (faulty, sine_healthy)]
-    assert rms[1] < rms[0] < 1.05 * rms[1]
+    assert rms[1] < rms[0] < 1.15 * rms[1]       # measured +9.2 %: the feed-forward's lead arrives 1 ms later
     assert np.all(np.isfinite(faulty["force_hla"]))
 
 
 def test_stuck_load_cell_lets_the_force_run_away(sine_healthy):
-    """The reading freezes at 1.5 s: the integral winds the true force more than 20 kN off the command
-    (72 kN measured) — what a plausibility monitor must catch (protections are not modelled yet)."""
+    """The reading freezes at 1.5 s: the integral winds the true force off the command, 7.7 kN within
+    one second (healthy: below 2 kN; the slow integral under the feed-forward) — what a plausibility
+    monitor must catch (protections are not modelled yet)."""
     faulty = et.run("fault-load-cell-stuck", progress=False)
     assert np.ptp(_win(faulty, "load_cell_meas", 1.51, 2.5)) == 0.0
     off = np.max(np.abs(_win(faulty, "load_cell_force", 1.6, 2.5) - _win(faulty, "force_cmd", 1.6, 2.5)))
     healthy = np.max(np.abs(_win(sine_healthy, "load_cell_force", 1.6, 2.5) - _win(sine_healthy, "force_cmd", 1.6, 2.5)))
-    assert off > 20e3 > healthy
+    assert off > 5e3 and off > 3 * healthy
 
 
 def test_supply_loss_bleeds_the_chambers_down_with_the_supply():

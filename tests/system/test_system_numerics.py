@@ -58,20 +58,23 @@ def _compare(coarse, fine, keys_tol):
 
 
 def test_halving_the_step_moves_the_loaded_sine_response_little():
-    """sine-5kN-2Hz to 3 s (touchdown, loading, sine): 0.1 ms vs 0.05 ms base step."""
+    """sine-5kN-2Hz to 3 s (touchdown, loading, sine): 0.1 ms vs 0.05 ms base step. The HLA force's max
+    bound is 2.5 % of its range (measured 1.93 %; 1 % before the velocity compensation of issue 11, which
+    differentiates the LVDT and feeds the oil column a faster command; the rms bound is unchanged)."""
     coarse = _run("sine-5kN-2Hz", 1e-4, 3.0)
     fine = _run("sine-5kN-2Hz", 5e-5, 3.0)
-    _compare(coarse, fine, {"force_hla": (0.01, 0.001), "tire_force": (0.05, 0.005), "platform_z": (0.01, 0.005),
+    _compare(coarse, fine, {"force_hla": (0.025, 0.001), "tire_force": (0.05, 0.005), "platform_z": (0.01, 0.005),
                             "shock_stroke": (0.015, 0.005)})
 
 
 @pytest.mark.slow
 def test_halving_the_step_moves_the_landing_little():
     """landing-dry-55 through touchdown (wheel spin-up at slip 1) and into braking. The HLA force's bounds
-    are 2 % (max) and 0.5 % (rms) of its range: the hydraulic actuator meets the touchdown impact with its
-    stiff oil column, and the aircraft model's command follows the touchdown instant (measured: 0.29 % rms)."""
+    are 2.5 % (max; measured 2.05 %, 2 % before the velocity compensation) and 0.5 % (rms) of its range: the
+    hydraulic actuator meets the touchdown impact with its stiff oil column, and the aircraft model's command
+    follows the touchdown instant."""
     coarse = _run("landing-dry-55", 1e-4, 7.0)
     fine = _run("landing-dry-55", 5e-5, 7.0)
-    _compare(coarse, fine, {"force_hla": (0.02, 0.005), "tire_force": (0.05, 0.005), "platform_z": (0.01, 0.005),
+    _compare(coarse, fine, {"force_hla": (0.025, 0.005), "tire_force": (0.05, 0.005), "platform_z": (0.01, 0.005),
                             "shock_stroke": (0.015, 0.005), "drum_tip_speed": (0.002, 0.0005),
                             "wheel_tip_speed": (0.02, 0.002), "slip": (0.02, 0.002)})
