@@ -1,4 +1,4 @@
-"""`elisa-twin analyze margins | closed-loop | loop-design | capability | tracking`: the force-loop analyses.
+"""`elisa-twin analyze margins | closed-loop | loop-design | capability | envelope-runs | tracking`: the force-loop analyses.
 
     elisa-twin analyze margins [--rig RIG] [--set KEY=VALUE ...] [--out DIR] [--force F] [--amplitude A]
                                [--no-check] [--workers N]
@@ -9,6 +9,7 @@
                                    [--pm-min DEG] [--peak-max DB] [--out DIR] [--workers N]
     elisa-twin analyze capability --closed-loop CLOSED_LOOP.json [--speed 60] [--demand envelope|reference]
                                   [--mass-factor F] [--out DIR]
+    elisa-twin analyze envelope-runs --capability CAPABILITY.json [--points X0:L0,...] [--out DIR] [--workers N]
     elisa-twin analyze tracking RUN_DIR --speeds LO,HI [--band F1,F2] [--measured NAME] [--json]
 
 Forces accept plain newtons or units (`30kN`, `"30 kN"`); `--amplitudes` is a comma list whose
@@ -21,6 +22,7 @@ from __future__ import annotations
 import argparse
 import math
 import re
+import sys
 from pathlib import Path
 
 from ..errors import UserError
@@ -251,8 +253,45 @@ def main_analyze(argv: list[str]) -> int:
                   f"{'not reproduced' if lm is None else f'{lm:.1f} m'}"
                   f"   (paper {'10 m' if x0 < 0.01 else '35.9 m'})")
         return 0
+    if what == "envelope-runs":
+        import json
+
+        from .envelope_runs import analyze_envelope_runs
+        p = _Parser(prog="elisa-twin analyze envelope-runs",
+                    description="the capability envelope checked in the time domain: sinusoidal runways braking from 60 m/s")
+        p.add_argument("--capability", required=True, help="capability.json of `analyze capability`")
+        p.add_argument("--points", help="X0:L0 pairs in mm:m, e.g. 6:10,20:35.9 (default: 3 inside, 2 outside)")
+        p.add_argument("--out", default="runs/envelope-runs")
+        p.add_argument("--workers", type=int, default=2)
+        a = p.parse_args(rest)
+        src = Path(a.capability)
+        if not src.is_file():
+            raise UserError("no such file", file=str(src))
+        try:
+            cap = json.loads(src.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise UserError(f"not JSON ({exc})", file=str(src)) from None
+        if not (isinstance(cap, dict) and all(k in cap for k in ("frequency_hz", "x0_max_m", "x0_m", "min_pitch_m", "speed_mps"))):
+            raise UserError("not a capability.json (needs frequency_hz, x0_max_m, x0_m, min_pitch_m, speed_mps)", file=str(src))
+        points = None
+        if a.points:
+            try:
+                points = [(float(x) * 1e-3, float(y)) for x, y in (q.split(":") for q in a.points.split(","))]
+            except ValueError:
+                raise UserError(f"expected X0:L0 pairs in mm:m, got {a.points!r}", key="--points") from None
+            if not all(math.isfinite(x) and math.isfinite(y) and x > 0 and y > 0 for x, y in points):
+                raise UserError("X0 and L0 must be positive", key="--points")
+        doc = analyze_envelope_runs(cap, Path(a.out), points=points, workers=_workers(a.workers),
+                                    progress=lambda m: print(m, file=sys.stderr))
+        print(f"wrote {a.out}/ (envelope_runs.json, .csv, .png, runs/)")
+        for q in doc["points"]:
+            print(f"  {q['x0_m'] * 1e3:5.1f} mm / {q['pitch_m']:6.2f} m: {'inside ' if q['inside_envelope'] else 'outside'} "
+                  f"the envelope, {'reproduced' if q['reproduced'] else 'NOT reproduced'} (worst gain "
+                  f"{q['worst_gain_db']:+.2f} dB, largest lag {q['largest_lag_deg']:.0f} deg, valve saturated "
+                  f"{q['valve_saturated_s']:.2f} s){'' if q['agrees'] else '   <- contradicts the envelope'}")
+        return 0
     if what == "tracking":
         from .tracking import main_tracking
         return main_tracking(rest)
     raise UserError(f"unknown analysis {what!r} (known: margins, closed-loop, loop-design, capability, gear-response, "
-                    "tracking)")
+                    "envelope-runs, tracking)")
