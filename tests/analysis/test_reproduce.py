@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from pathlib import Path
 
 import pytest
 
@@ -116,9 +117,10 @@ def test_readme_markers_and_table():
     for bad in ("no markers", f"{R.END}\n{R.BEGIN}", f"{R.BEGIN}{R.BEGIN}{R.END}"):
         with pytest.raises(ValueError):
             R.replace_between_markers(bad, table)
-    from elisa_twin.analysis.reproduce import README, readme_markers_present
-    readme_markers_present(README)                    # the repository's README has the markers, once each
-    assert "| R1 |" in README.read_text().split(R.BEGIN)[1].split(R.END)[0]
+    from elisa_twin.analysis.reproduce import readme_markers_present
+    readme = Path(__file__).resolve().parents[2] / "README.md"   # the checkout's (CI installs the package non-editable)
+    readme_markers_present(readme)                    # the repository's README has the markers, once each
+    assert "| R1 |" in readme.read_text().split(R.BEGIN)[1].split(R.END)[0]
 
 
 # ---- bad input: one line, exit code 2, nothing written ---------------------------------------------
