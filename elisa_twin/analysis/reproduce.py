@@ -51,7 +51,7 @@ LEG_MEAN = 30e3                                                         # N, clo
 LANDING = "landing-dry-55"
 IDS = ("R1", "R2", "R3", "R4", "R5", "R6", "R7")
 ROOT = Path(__file__).resolve().parents[2]
-README = ROOT / "README.md"
+README = ROOT / "README.md"          # the checkout's (editable install); else --update-readme uses ./README.md
 
 FIGURES = {
     "margins": "fig10_open_loop.png",
@@ -112,16 +112,23 @@ def prepare_out(out: Path) -> None:
         raise UserError(f"cannot write there ({exc.strerror or exc})", file=str(out)) from None
 
 
-def readme_markers_present(path: Path = README) -> None:
+def readme_path() -> Path:
+    """The README that --update-readme edits: the checkout's next to the package, else ./README.md."""
+    return README if README.is_file() else Path.cwd() / "README.md"
+
+
+def readme_markers_present(path: Path | None = None) -> None:
+    path = readme_path() if path is None else path
     if not path.is_file():
-        raise UserError("no README.md next to the package (an installed copy has none)", file=str(path))
+        raise UserError("no README.md (neither next to the package nor in the current folder)", file=str(path))
     try:
         replace_between_markers(path.read_text(encoding="utf-8"), "")
     except ValueError as exc:
         raise UserError(str(exc), file=str(path)) from None
 
 
-def update_readme(table: str, path: Path = README) -> None:
+def update_readme(table: str, path: Path | None = None) -> None:
+    path = readme_path() if path is None else path
     text = path.read_text(encoding="utf-8")
     try:
         path.write_text(replace_between_markers(text, table), encoding="utf-8")
@@ -414,14 +421,15 @@ def reproduce(out: str | Path = "runs/reproduce", *, quick: bool = False, rig: s
     pr = _Progress(progress)
     rep = _Reproduction(out, out_text, rig, quick, workers, pr)       # loads the rig: a bad name fails here
     prepare_out(out)
-    rep.run_all()
     from ..outputs import machine_info
+    started = {"git_commit": _git_commit(), "machine": machine_info()}   # as at the start, before minutes of work
+    rep.run_all()
     header = {
         "generated": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "command": command or ("elisa-twin reproduce" + (" --quick" if quick else "") +
                                (f" --rig {rig}" if rig != "baseline" else "") + f" --workers {workers} --out {out_text}"),
         "mode": "quick" if quick else "full", "rig": rig, "workers": workers,
-        "git_commit": _git_commit(), "machine": machine_info(),
+        **started,
         "wall_time_s": pr.elapsed(), "steps": rep.steps, "figures": rep.figures,
         "paper": "De Martin, Jacazio, Sorli, Aerospace 2022, 9, 114",
     }
