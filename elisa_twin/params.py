@@ -23,6 +23,7 @@ from pydantic import BaseModel, ValidationError, model_validator
 
 from .errors import UserError
 from .paths import RIGS_DIR, read_text, resolve_data_file
+from .protections import ProtectionsConfig, check_rig as check_protections
 from .schema import Model, Q, field_unit, first_error
 
 
@@ -330,6 +331,8 @@ class Rig(Model):
     drum_motor: DrumMotor
     brake: Brake
     antiskid: Antiskid
+    protections: ProtectionsConfig | None = None    # protections.py; none: a rig (or a run's resolved
+                                                    # parameters) from before the monitors were modelled
 
     @model_validator(mode="after")
     def _geometry(self):
@@ -343,6 +346,7 @@ class Rig(Model):
             raise ValueError("rt_computer.transport_delay must be a whole number of controller periods")
         if self.hydraulics.cylinder.rod_diameter >= self.hla.bore_diameter:
             raise ValueError("hydraulics.cylinder.rod_diameter must be smaller than hla.bore_diameter")
+        check_protections(self)
         return self
 
     def diff(self, other: "Rig") -> list[tuple[str, Any, Any, str]]:
