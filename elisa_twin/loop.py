@@ -18,7 +18,8 @@ multiples of it, checked when the twin is built. Each base step:
     1. mj_step1                 kinematics at time t
     2. plant kernel             tire, shock absorber, rolling resistance -> actuator controls
     3. measurements             sensors read the state at t
-    4. controller tick          (every n_ctrl steps) sequencer, actuator and brake control, drum drive
+    4. controller tick          (every n_ctrl steps) sequencer, actuator control, protections (a trip
+                                starts the emergency sequence), brake control, drum drive
     5. actuators                load actuator force, brake torque, motor torque -> controls
     6. record                   (every n_rec steps) one row of signals, poses every n_pose steps
     7. mj_step2                 integrate to t + dt
@@ -44,7 +45,8 @@ from .mujoco_rig import MOVING_BODIES, RigAdapter, build_model
 from .params import Rig
 from .scenario import Scenario
 from .command.generator import SIGNALS as GENERATOR_SIGNALS
-from .sequencer import DONE, PHASES, Sequencer
+from .protections import Protections
+from .sequencer import DONE, PHASE_NAMES, PHASES, Sequencer
 from .test_article.shock_absorber import ShockAbsorberParams
 from .test_article.surfaces import surface as surface_by_name
 from .test_article.tire import TireParams
@@ -59,7 +61,7 @@ SIGNALS: dict[str, str] = {
     "wheel_tip_speed": "m/s", "effective_radius": "m", "shock_force": "N", "shock_gas_force": "N",
     "shock_hydraulic_force": "N", "shock_friction_force": "N", "shock_stroke_rate": "m/s",
     "drum_motor_torque": "N*m", "wheel_rolling_resistance": "N*m", "drum_rolling_resistance": "N*m",
-    "load_cell_force": "N", "antiskid_cmd": "-", "fault_active": "-",
+    "load_cell_force": "N", "antiskid_cmd": "-", "fault_active": "-", "protection_trip": "-",
 }
 #: joint coordinates recorded too (m for slides, rad for hinges): the recording can be rebuilt from them
 JOINT_SIGNALS = {"q_cylinder_mount": "m", "q_rod_slide": "m", "q_platform_slide": "m", "q_leg_mount": "m",
@@ -115,8 +117,7 @@ class Progress:
 
     def _line(self, sim_t: float, phase: str, now: float) -> str:
         rtf = sim_t / max(now - self.t0, 1e-9)
-        k = PHASES.index(phase) + 1 if phase in PHASES else 0
-        where = f"phase {phase} ({k}/{len(PHASES)})"
+        where = f"phase {phase} ({PHASES.index(phase) + 1}/{len(PHASES)})" if phase in PHASES else f"phase {phase}"
         if self.open_end:
             return f"sim {sim_t:7.2f} s of at most {self.total:.2f} s  {rtf:5.2f}x real time  {where}"
         frac = min(sim_t / self.total, 1.0)
@@ -173,7 +174,8 @@ class Twin:
         offset = 0.0
         if self.generator is not None and scenario.aircraft_model.weight_compensation:
             offset = rig.platform.mass * rig.simulation.gravity
-        self.sequencer = Sequencer(scenario, self.drum_radius, self.generator, offset)
+        self.sequencer = Sequencer(scenario, self.drum_radius, self.generator, offset, protections=rig.protections)
+        self.protections = Protections.for_rig(rig, self.hla)     # protections.py; None: the rig has none
         from .faults import FaultSet, check_models
         check_models(scenario.faults, rig.hla.model, rig.brake.model)
         self.faults = FaultSet(scenario.faults)
@@ -280,6 +282,9 @@ class Twin:
         self.sequencer.reset()
         self.faults.reset()
         self.hla.faults = self.faults
+        prot = self.protections
+        if prot is not None:
+            prot.reset()
         if self.generator is not None:
             self.generator.reset()          # its touchdown state is set by the sequencer; until then: as built
 
@@ -354,6 +359,11 @@ class Twin:
                 if faults.faults:
                     faults.update(t, seq.events)
                 hla.control(t, cmd.force_cmd, cmd.z_ref, cmd.z_ref_rate, meas)
+                if prot is not None:                     # the monitors on this period's readings
+                    f_z, x, p1, p2, p_s = hla.rt_readings(meas)
+                    if prot.check(t, f_z, x, p1, p2, p_s, meas.drum_tip_speed):
+                        seq.trip(t, -x)                  # brake and drum drive now, the HLA from the next period
+                        hla.leave_force_control()
                 brake.control(t, antiskid.step(cmd.brake_cmd, meas.slip, meas.drum_tip_speed), meas)
                 motor_torque = drive.step(t, cmd.drum_target, cmd.drum_engaged, meas)
                 if faults.count:
@@ -399,6 +409,7 @@ class Twin:
                 r[29] = out[P.O_LOAD_CELL]
                 r[30] = antiskid.factor
                 r[31] = faults.count
+                r[32] = prot.code if prot is not None else 0
                 r[c_joint:c_joint + 7] = qpos[qadr]
                 r[c_joint + 7] = qpos[joint_qadr[7]] if has_fly else 0.0
                 if n_hla:
@@ -414,16 +425,16 @@ class Twin:
                     pos[prow] = d.xpos[body_ids]
                     quat[prow] = d.xquat[body_ids]
                     prow += 1
-                bar.update(t, PHASES[cmd.phase])
+                bar.update(t, PHASE_NAMES[cmd.phase])
                 if row - sent >= block_rows:
                     emit(row, prow)
-                if cmd.phase == DONE and sc.end_when_done:
+                if sc.end_when_done and (cmd.phase == DONE or seq.halted):
                     break
             mujoco.mj_step2(m, d)
             k += 1
         emit(row, prow)
         wall = time.perf_counter() - wall0
-        bar.close(float(rows[row - 1, 0]) if row else 0.0, PHASES[cmd.phase])
+        bar.close(float(rows[row - 1, 0]) if row else 0.0, PHASE_NAMES[cmd.phase])
         if not np.all(np.isfinite(rows[:row])):
             bad = [n for i, n in enumerate(units) if not np.all(np.isfinite(rows[:row, i]))]
             raise UserError(f"the simulation diverged (non-finite {', '.join(bad)}); try a smaller timestep",
@@ -431,5 +442,6 @@ class Twin:
         signals = {name: rows[:row, i].copy() for i, name in enumerate(units)}
         poses = {name: (pos[:prow, j].copy(), quat[:prow, j].copy()) for j, name in enumerate(pose_names)}
         return RunResult(signals=signals, units=dict(units), pose_times=pose_t[:prow].copy(), poses=poses,
-                         events={**seq.events, **faults.events}, sim_time=float(signals["time"][-1]), wall_time=wall,
-                         steps=min(k, n_steps) + 1)
+                         events={**seq.events, **faults.events, **(prot.events if prot is not None else {})},
+                         sim_time=float(signals["time"][-1]), wall_time=wall, steps=min(k, n_steps) + 1,
+                         extra={"protections": prot.summary()} if prot is not None else {})

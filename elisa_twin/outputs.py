@@ -22,7 +22,7 @@ import tomli_w
 
 from .errors import UserError
 from .loop import RunResult
-from .sequencer import BRAKING, LOADING, PHASES, STANDSTILL
+from .sequencer import BRAKING, LOADING, PHASE_NAMES, STANDSTILL
 
 PACKAGES = ("elisa-twin", "mujoco", "numpy", "numba", "scipy", "rerun-sdk", "pint", "pydantic", "pyarrow")
 
@@ -73,7 +73,7 @@ def summarize(result: RunResult) -> dict:
     t = s["time"]
     phase = s["phase"]
     out: dict = {
-        "phases_reached": [PHASES[int(p)] for p in np.unique(phase)],
+        "phases_reached": [PHASE_NAMES[int(p)] for p in np.unique(phase)],
         "events_s": {k: round(v, 6) for k, v in ev.items()},
         "peak_force_hla_n": float(np.max(s["force_hla"])),
         "peak_tire_force_n": float(np.max(s["tire_force"])),
@@ -103,7 +103,31 @@ def summarize(result: RunResult) -> dict:
         braking = phase == BRAKING
         out["max_slip_braking"] = float(np.max(s["slip"][braking])) if braking.any() else 0.0
         out["peak_brake_torque_n_m"] = float(np.max(s["brake_torque"]))
+    if "protections" in result.extra:
+        out["protections"] = protections_summary(result)
     return out
+
+
+def protections_summary(result: RunResult) -> dict:
+    """The protections block (protections.py): the first trip, its time, value and threshold, every
+    monitor's band and extremes, and from the signals what the rig reached after the trip: the peak
+    force on the leg (load cell, true) and of the HLA, the platform's lowest and highest position and
+    where it ended."""
+    block = dict(result.extra["protections"])
+    t0 = block.get("trip_time_s")
+    if t0 is not None:
+        s = result.signals
+        after = s["time"] >= t0 - 1e-9
+        z = s["platform_z"][after]
+        block["after_trip"] = {
+            "peak_load_cell_force_n": float(np.max(np.abs(s["load_cell_force"][after]))),
+            "peak_force_hla_n": float(np.max(np.abs(s["force_hla"][after]))),
+            "platform_z_at_trip_m": float(z[0]), "platform_z_min_m": float(np.min(z)),
+            "platform_z_max_m": float(np.max(z)), "platform_z_end_m": float(z[-1]),
+            "peak_drum_tip_speed_m_s": float(np.max(np.abs(s["drum_tip_speed"][after]))),
+            "drum_motor_torque_max_abs_n_m": float(np.max(np.abs(s["drum_motor_torque"][after]))),
+        }
+    return block
 
 
 def prepare_out_dir(out: Path) -> None:

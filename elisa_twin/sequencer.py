@@ -17,6 +17,13 @@
   to the platform and ramped to the start height ("an opposite process", §2.2).
 - done: the run ends there when `end_when_done`.
 
+Off that path, the emergency phase (code 8, `EMERGENCY`), entered from any phase when a protection trips
+(`trip`, called by the loop; protections.py): force command 0 (the HLA has left force control), brake
+command 0, drum drive off (the drum coasts); the position set starts where the LVDT reads the platform
+and rises at the protections' `lift_velocity` to the start height (`initial.gap`; a platform already
+above it is held where it is). It stays there: once held for `settle_time`, `halted` is set and an
+`end_when_done` run ends.
+
 `step(t, meas)` returns the held commands for the next controller period. Phase codes are the
 integers of `PHASES` (recorded as the `phase` signal).
 """
@@ -30,6 +37,9 @@ from .scenario import Scenario
 
 PHASES = ("spin_up", "descent", "touchdown", "loading", "braking", "standstill", "ascent", "done")
 SPIN_UP, DESCENT, TOUCHDOWN, LOADING, BRAKING, STANDSTILL, ASCENT, DONE = range(len(PHASES))
+#: every phase code's name: the test procedure, then the emergency phase off it
+PHASE_NAMES = PHASES + ("emergency",)
+EMERGENCY = len(PHASES)
 
 
 @dataclass(slots=True)
@@ -44,8 +54,10 @@ class SequencerOutput:
 
 
 class Sequencer:
-    def __init__(self, scenario: Scenario, drum_radius: float, generator=None, weight_offset: float = 0.0):
+    def __init__(self, scenario: Scenario, drum_radius: float, generator=None, weight_offset: float = 0.0,
+                 protections=None):
         self.sc = scenario
+        self.protections = protections     # the rig's ProtectionsConfig (lift velocity, settle time) or None
         self.drum_radius = drum_radius
         self.generator = generator          # ForceCommandGenerator or None
         self.weight_offset = weight_offset  # N subtracted from the aircraft model's F_MLG
@@ -59,6 +71,7 @@ class Sequencer:
         self.out = SequencerOutput(z_ref=self.sc.initial.gap)
         self._settled_since: float | None = None
         self._lift_from_platform = False
+        self.halted = False                 # the emergency lift is done: an end_when_done run ends
         self.out.phase = SPIN_UP if self.sc.spin_up is not None else DESCENT
         if self.out.phase == DESCENT:
             self.events["descent"] = 0.0
@@ -73,9 +86,36 @@ class Sequencer:
         if event is not None:
             self.events[event] = t
 
+    def trip(self, t: float, platform_z: float) -> None:
+        """A protection tripped at t (protections.py): enter the emergency phase, the position set at
+        `platform_z` (the LVDT's platform position), every command to its safe value now."""
+        out = self.out
+        if out.phase == EMERGENCY:
+            return
+        self._enter(EMERGENCY, t, "emergency")
+        out.force_cmd = out.brake_cmd = 0.0
+        out.drum_engaged = False
+        out.z_ref, out.z_ref_rate = platform_z, 0.0
+        self._lift_to = max(self.sc.initial.gap, platform_z)
+        self._settled_since = t
+
+    def _emergency(self, t: float) -> SequencerOutput:
+        out, v = self.out, self.protections.lift_velocity
+        if out.z_ref < self._lift_to:
+            out.z_ref = min(out.z_ref + v * self.period, self._lift_to)
+            out.z_ref_rate = v if out.z_ref < self._lift_to else 0.0
+            self._settled_since = t
+        else:
+            out.z_ref_rate = 0.0
+            if t - self._settled_since >= self.protections.settle_time:
+                self.halted = True
+        return out
+
     def step(self, t: float, meas) -> SequencerOutput:
         sc, out = self.sc, self.out
         phase = out.phase
+        if phase == EMERGENCY:
+            return self._emergency(t)
 
         if phase == SPIN_UP:
             target = sc.spin_up.target_tip_speed

@@ -9,6 +9,9 @@ RT computer, every controller period T:
     u_f  = ForceLoop(F_cmd, F_z, bounds [-1 - u_c, u_p - u_c]) eq. (1); u_f + u_c within [-1, u_p]
     u_v  = TransportDelay(u_f + u_c)                            computation delay (§2.4)
 
+After a protection trip (protections.py) the force loop is left: u_f + u_c = u_p, the position loop
+alone (restarted at 0) drives the valve and the sequencer's emergency phase raises its set.
+
 Actuator, every base step: the servovalve, chamber pressures, by-pass and seal friction of eq. (5)
 integrated in compiled substeps (`actuators.hydraulics.hla_substeps`) with the rod-to-cylinder
 extension and its rate from MuJoCo; the net force acts on the `hla_stroke` tendon (> 0 extends the
@@ -142,6 +145,8 @@ class ElectroHydraulicHla:
         self.p[:] = self.p0
         self._u_late = u_hold
         self._t = 0.0
+        self._x = x0
+        self.position_only = False       # the emergency sequence: force control left (`leave_force_control`)
 
     def control(self, t: float, force_cmd: float, z_ref: float, z_ref_rate: float, meas) -> None:
         f_z = self.load_cell.sample()
@@ -155,7 +160,10 @@ class ElectroHydraulicHla:
                 self.p[OFF_BP + BP_AREA] = 0.0
         u_pos = self.position_loop.step(-z_ref, x)
         u_c = self.comp.step(x, self.p1_sensor.sample(), self.p2_sensor.sample(), self.u_valve) if self.comp.p.active else 0.0
-        self.u_force = self.force_loop.step(force_cmd, f_z, -1.0 - u_c, u_pos - u_c)
+        if self.position_only:                       # emergency: the position loop alone has the valve
+            self.u_force = u_pos - u_c
+        else:
+            self.u_force = self.force_loop.step(force_cmd, f_z, -1.0 - u_c, u_pos - u_c)
         u = self.delay.push((self.u_force if not self.open_loop else self.u_hold) + u_c)
         late, self._u_late = self._u_late, u
         if faults is not None:
@@ -166,13 +174,29 @@ class ElectroHydraulicHla:
             u += self.injection(t)
         self.u_valve = min(max(u, -1.0), 1.0)
         self._f_z = f_z
+        self._x = x
+
+    def rt_readings(self, meas) -> tuple[float, float, float, float, float]:
+        """What the RT computer read this period (after `control`), for the protections: load cell [N],
+        LVDT [m], chamber pressures p1, p2 and the supply pressure [Pa gauge], each through its A/D (the
+        supply transducer is of the chamber transducers' class; it reads the supply the faults leave)."""
+        s = self.p1_sensor
+        fs = s.p.full_scale
+        p_s = min(max(round(self.p[H_PS] / s.lsb) * s.lsb, -fs), fs)
+        return self._f_z, self._x, s.sample(), self.p2_sensor.sample(), p_s
+
+    def leave_force_control(self) -> None:
+        """Emergency (protections.py): from the next period the valve gets the position loop's output
+        alone, u = u_pos, the loop restarted from 0 (valve at null: the cylinder holds, then follows the
+        position set the sequencer raises)."""
+        self.position_only = True
+        self.position_loop.reset(0.0)
 
     def step(self, dt: float, meas) -> float:
         self.load_cell.advance(meas.load_cell_force)
         self.lvdt.advance(meas.hla_stroke)
-        if self.comp.p.active:
-            self.p1_sensor.advance(self.state[S_P1])
-            self.p2_sensor.advance(self.state[S_P2])
+        self.p1_sensor.advance(self.state[S_P1])     # read by the compensation and the protections
+        self.p2_sensor.advance(self.state[S_P2])
         hla_substeps(self.state, self.u_valve, meas.hla_stroke, meas.hla_stroke_rate, self.p, dt, self.n_sub, self.out)
         self.force = self.out[OUT_FORCE]
         return self.force

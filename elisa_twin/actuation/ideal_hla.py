@@ -13,6 +13,8 @@ force loop takes over — the behaviour §2.2 describes for the real valve-comma
 F_cmd is a load-cell force, as for the real force loop: the load cell sits between rod and platform
 and carries the rod's weight W_rod, so an ideal loop holds the rod force at F_cmd - W_rod.
 
+After a protection trip the force loop is left: F_target = clip(F_pos, -F_max, F_max).
+
 Actuator, every base step: F = F_target (no lag) or the exact discretisation of the first-order
 lag tau dF/dt = F_target - F:  F <- F_target + (F - F_target) exp(-dt / tau).
 
@@ -46,10 +48,21 @@ class IdealHla:
         self.force = f
         self.target = f
         self._decay = None
+        self.position_only = False       # the emergency sequence (protections.py): F_target = F_pos alone
 
     def control(self, t: float, force_cmd: float, z_ref: float, z_ref_rate: float, meas) -> None:
         f_pos = -self.weight + self.k * (meas.platform_z - z_ref) + self.c * (meas.platform_v - z_ref_rate)
-        self.target = max(-self.max_force, min(self.max_force, min(force_cmd - self.rod_weight, f_pos)))
+        f = f_pos if self.position_only else min(force_cmd - self.rod_weight, f_pos)
+        self.target = max(-self.max_force, min(self.max_force, f))
+
+    def rt_readings(self, meas) -> tuple[float, float, float, float, float]:
+        """The protections' readings: the true load-cell force and rod extension (an ideal source has no
+        sensor models) and no pressures (NaN: its pressure monitors are not built)."""
+        nan = float("nan")
+        return meas.load_cell_force, meas.hla_stroke, nan, nan, nan
+
+    def leave_force_control(self) -> None:
+        self.position_only = True
 
     def step(self, dt: float, meas) -> float:
         tau = self.tau

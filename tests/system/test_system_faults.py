@@ -67,9 +67,9 @@ def test_rt_overrun_lags_a_little_more_and_stays_stable(sine_healthy):
 
 def test_stuck_load_cell_lets_the_force_run_away(sine_healthy):
     """The reading freezes at 1.5 s: the integral winds the true force off the command, 7.7 kN within
-    one second (healthy: below 2 kN; the slow integral under the feed-forward) — what a plausibility
-    monitor must catch (protections are not modelled yet)."""
-    faulty = et.run("fault-load-cell-stuck", progress=False)
+    one second (healthy: below 2 kN; the slow integral under the feed-forward) — what the plausibility
+    monitor catches (test_system_protections.py); here it is off, to see the unprotected rig."""
+    faulty = et.run("fault-load-cell-stuck", set={"protections.load_cell_plausibility.enabled": False}, progress=False)
     assert np.ptp(_win(faulty, "load_cell_meas", 1.51, 2.5)) == 0.0
     off = np.max(np.abs(_win(faulty, "load_cell_force", 1.6, 2.5) - _win(faulty, "force_cmd", 1.6, 2.5)))
     healthy = np.max(np.abs(_win(sine_healthy, "load_cell_force", 1.6, 2.5) - _win(sine_healthy, "force_cmd", 1.6, 2.5)))
@@ -78,8 +78,9 @@ def test_stuck_load_cell_lets_the_force_run_away(sine_healthy):
 
 def test_supply_loss_bleeds_the_chambers_down_with_the_supply():
     """Pump trip 1 s after loading, tau 1.5 s: at 8 s the supply is p_r + (p_s - p_r) e^(-(8 - t0)/tau);
-    the cap-side chamber stays below it (+2 bar), the HLA force falls short of the command, nothing diverges."""
-    r = et.run("fault-supply-loss", duration=10.0, progress=False)
+    the cap-side chamber stays below it (+2 bar), the HLA force falls short of the command, nothing diverges.
+    Unprotected: the supply-pressure monitor, which trips 0.35 s into the bleed-down, is off here."""
+    r = et.run("fault-supply-loss", duration=10.0, set={"protections.supply_pressure.enabled": False}, progress=False)
     t0 = r.events["fault_supply_loss"]
     assert t0 == pytest.approx(r.events["loaded"] + 1.0, abs=2e-3)
     p_s = 3e5 + (207e5 - 3e5) * math.exp(-(8.0 - t0) / 1.5)
