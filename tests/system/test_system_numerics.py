@@ -58,12 +58,24 @@ def _compare(coarse, fine, keys_tol):
 
 
 def test_halving_the_step_moves_the_loaded_sine_response_little():
-    """sine-5kN-2Hz to 3 s (touchdown, loading, sine): 0.1 ms vs 0.05 ms base step. The HLA force's max
-    bound is 2.5 % of its range (measured 1.93 %; 1 % before the velocity compensation of issue 11, which
-    differentiates the LVDT and feeds the oil column a faster command; the rms bound is unchanged)."""
+    """sine-5kN-2Hz to 3 s (touchdown, loading, sine): 0.1 ms vs 0.05 ms base step, with the velocity
+    compensation off (eq. (1) alone on the same gains): the integration's own convergence (measured:
+    HLA force 0.15 % max, 0.023 % rms of its range)."""
+    off = {"compensation.velocity_gain": 0.0}
+    coarse = _run("sine-5kN-2Hz", 1e-4, 3.0, off)
+    fine = _run("sine-5kN-2Hz", 5e-5, 3.0, off)
+    _compare(coarse, fine, {"force_hla": (0.01, 0.001), "tire_force": (0.05, 0.005), "platform_z": (0.01, 0.005),
+                            "shock_stroke": (0.015, 0.005)})
+
+
+def test_halving_the_step_with_the_velocity_compensation():
+    """The baseline (velocity compensation on) on the same case. Its loop carries ~165 N rms of 30-120 Hz
+    in the HLA force (48 N with the compensation off: the differentiated LVDT and the 7 ms lead feed the
+    oil column's ~35-65 Hz motion back to the valve), whose phase a halved step changes: measured 1.93 %
+    max, 0.32 % rms of the HLA force's range, so the bounds here are 2.5 % and 0.5 % (issue 11's note)."""
     coarse = _run("sine-5kN-2Hz", 1e-4, 3.0)
     fine = _run("sine-5kN-2Hz", 5e-5, 3.0)
-    _compare(coarse, fine, {"force_hla": (0.025, 0.001), "tire_force": (0.05, 0.005), "platform_z": (0.01, 0.005),
+    _compare(coarse, fine, {"force_hla": (0.025, 0.005), "tire_force": (0.05, 0.005), "platform_z": (0.01, 0.005),
                             "shock_stroke": (0.015, 0.005)})
 
 

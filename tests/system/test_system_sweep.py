@@ -88,6 +88,15 @@ def _proc_stat(pid: int) -> tuple[int, str, int] | None:
     return int(fields[1]), fields[0], int(fields[19])
 
 
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process [s] from /proc/PID/stat (0 once it is gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except (OSError, IndexError):
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def _children(pid: int) -> dict[int, int]:
     """{child pid: its start time} from every /proc/*/stat (/proc/PID/task/*/children needs a kernel option)."""
     stats = {int(d): _proc_stat(int(d)) for d in os.listdir("/proc") if d.isdigit()}
@@ -142,7 +151,10 @@ def busy_sweep(tmp_path):
             time.sleep(0.1)
             children = _children(proc.pid)
         assert len(_workers(children)) == 2, "the sweep did not start its two workers"
-        time.sleep(2.0)                                  # they import and start their first case
+        # they import, run the pool initializer (the parent-death signal) and start their first case: wait for
+        # CPU time, not wall time (a loaded machine took > 2 s to get there, and the kill found them unarmed)
+        while any(_cpu_seconds(w) < 4.0 for w in _workers(children)) and time.time() < deadline + 60:
+            time.sleep(0.1)
         yield proc, out, children
     finally:
         proc.kill()
