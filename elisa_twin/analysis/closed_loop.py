@@ -16,6 +16,9 @@ half-waves; in this twin the tire is compressive only (eq. 8) and the moving ass
 4.5 kN, so a mean of 0 lifts the wheel off the drum. The default mean of 30 kN keeps the leg loaded
 up to +-30 kN; the larger amplitudes lose contact on the negative half-waves (reported as
 `contact_lost`) and are still measured, the loss of contact being part of what the rig would do.
+A case that trips one of the rig's protections (protections.py; at +-40 and +-50 kN below ~0.8 Hz the
+platform runs past its over-travel limit once the wheel has left the drum) is recorded with the
+monitor's name (`protection_tripped`) and measured again with the protections off.
 A mean of 0 kN is the blocked-load set-up (`platform.fixture = "locked"`, `analyze closed-loop --fixture
 locked`): the platform held against the frame by a stiff spring, the wheel clear of the drum, the HLA
 pushing and pulling on the lock. Measured with the baseline's gains: -3 dB at 5.3 Hz for +-5 kN and
@@ -94,8 +97,13 @@ def run_case(rig: Rig, mean: float, amplitude: float, freq: float, test: SineTes
     T = rig.simulation.controller_period
     duration = math.ceil((t_s + n_m / freq) / T - 1e-9) * T
     sc = sine_scenario(rig, mean, amplitude, freq, duration)
-    twin = Twin(rig, sc)
-    result = twin.run(progress=False)
+    result = Twin(rig, sc).run(progress=False)
+    tripped = (result.extra.get("protections") or {}).get("first")
+    if tripped is not None:
+        # an interlock stopped the test (e.g. over-travel: the wheel off the drum at the large amplitudes):
+        # the case is recorded as tripped and measured again with the protections off, the characterization
+        # a rig engineer runs under supervision with the limit detectors bypassed
+        result = Twin(rig.model_copy(update={"protections": None}), sc).run(progress=False)
     s = result.signals
     t = s["time"]
     t0, t1 = duration - n_m / freq, duration
@@ -107,6 +115,7 @@ def run_case(rig: Rig, mean: float, amplitude: float, freq: float, test: SineTes
     return {"amplitude_n": float(amplitude), "freq_hz": float(freq), "mean_n": float(mean),
             "gain_db": float(20 * np.log10(abs(H))), "phase_deg": float(np.degrees(np.angle(H))),
             "contact_lost": rig.platform.fixture == "free" and bool(np.min(s["tire_force"]) <= 0.0),
+            "protection_tripped": tripped,
             "valve_saturated_fraction": float(np.mean(np.abs(s["valve_cmd"][win]) >= 0.999)),
             "error_rms_n": float(np.sqrt(np.mean((err - err.mean()) ** 2))),
             "settle_s": float(t0), "periods": n_m, "sim_time_s": float(t[-1]), "wall_time_s": result.wall_time}
@@ -141,7 +150,8 @@ def summarize_amplitude(cases: list[dict]) -> dict:
             "low_freq_gain_db": float(g[0]),
             "contact_lost": any(c["contact_lost"] for c in cases),
             "contact_lost_freqs_hz": [c["freq_hz"] for c in cases if c["contact_lost"]],
-            "valve_saturated": any(c["valve_saturated_fraction"] > 0 for c in cases)}
+            "valve_saturated": any(c["valve_saturated_fraction"] > 0 for c in cases),
+            "protection_tripped_freqs_hz": [c["freq_hz"] for c in cases if c.get("protection_tripped")]}
 
 
 def _case_worker(args):
