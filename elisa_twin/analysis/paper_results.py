@@ -214,6 +214,28 @@ R4_TEMPLATE = [("R4", "shortest pitch reproducing 6 mm at every speed up to 60 m
                 R4_LMIN_20MM.text)]
 
 
+R4_RUNS_TEMPLATE = [("R4", "time-domain check of the envelope (analyze envelope-runs)", "the envelope's prediction",
+                     "agrees with the envelope")]
+
+
+def rows_r4_runs(doc: dict, command: str) -> list[Row]:
+    """One row per envelope run (envelope_runs.py): the point, inside or outside the envelope, reproduced
+    or not (-3 dB in every tested frequency window while braking from 60 m/s); pass = it agrees."""
+    from .report import FAIL, PASS
+    rows = []
+    for q in doc["points"]:
+        where = "inside" if q["inside_envelope"] else "outside"
+        twin = (f"{'reproduced' if q['reproduced'] else 'not reproduced'}: worst gain {q['worst_gain_db']:+.2f} dB, "
+                f"largest lag {q['largest_lag_deg']:.0f} deg, valve saturated {q['valve_saturated_s']:.2f} s"
+                + (", contact lost" if q["contact_lost"] else ""))
+        rows.append(Row("R4", f"time domain: {q['x0_m'] * 1e3:g} mm / {q['pitch_m']:.3g} m from 60 m/s ({where} the "
+                              f"envelope)", f"{'reproduced' if q['inside_envelope'] else 'not reproduced'} (the envelope)",
+                        twin, "agrees with the envelope", PASS if q["agrees"] else FAIL,
+                        f"{command} && {q['command']}", value=q["worst_gain_db"], unit="dB",
+                        why=None if q["agrees"] else "the envelope from the closed-loop tests and the run disagree"))
+    return rows
+
+
 def min_pitch_for(doc: dict, x0: float) -> float | None:
     """L_min(X0) [m] from a capability document (capability.min_pitch on its X0_max(f)); None: never."""
     from .capability import min_pitch

@@ -59,6 +59,7 @@ FIGURES = {
     "closed-loop-locked": "fig11_closed_loop_locked.png",
     "gear-response": "fig12_gear_response.png",
     "capability": "fig12-13_capability.png",
+    "envelope-runs": "fig12-13_envelope_runs.png",
     "landing": "fig14-15_landing.png",
     "irregular": "fig16-17_irregular.png",
     "mass": "fig18_mass_variants.png",
@@ -327,6 +328,17 @@ class _Reproduction:
         self.rows += P.rows_r4(a.doc, self.cmd_capability(), "; ".join(iri_cmds))
         return a.doc
 
+    def cmd_envelope_runs(self) -> str:
+        return (f"elisa-twin analyze envelope-runs --capability {self.d('capability/capability.json')} "
+                f"--out {self.d('envelope-runs')}")
+
+    def r4_runs(self, cap: dict):
+        from .envelope_runs import analyze_envelope_runs, envelope_runs_figure
+        doc = analyze_envelope_runs(cap, self.out / "envelope-runs", workers=self.workers)
+        self.figure("envelope-runs", envelope_runs_figure(doc))
+        self.rows += P.rows_r4_runs(doc, self.cmd_envelope_runs())
+        return doc
+
     def r5(self, runs: _Runs):
         from .run_figures import landing_figure
         run = runs.get(LANDING)
@@ -385,6 +397,12 @@ class _Reproduction:
                                                     self.cmd_capability())
             else:
                 self.rows += failed_rows(P.R4_TEMPLATE, self.cmd_capability(), "R2's closed-loop tests failed")
+            cap = self.docs.get("capability")
+            if self.quick:
+                self.skip("R4 analyze envelope-runs", P.R4_RUNS_TEMPLATE, self.cmd_envelope_runs())
+            elif cap is not None:
+                self.docs["envelope-runs"] = self.step("R4 analyze envelope-runs", lambda: self.r4_runs(cap),
+                                                       P.R4_RUNS_TEMPLATE, self.cmd_envelope_runs())
             self.step("R5 run landing-dry-55", lambda: self.r5(runs), P.R5_TEMPLATE, self.cmd_run(None))
             if self.quick:
                 windows = [w for w, _, _ in P.R6_WINDOWS]
