@@ -369,8 +369,10 @@ def read_toml(path: Path) -> dict[str, Any]:
     text = read_text(path, "a TOML file")
     try:
         return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
+    except ValueError as exc:                 # TOMLDecodeError, or an integer of more than 4300 digits
         raise UserError(f"not valid TOML: {exc}", file=str(path)) from None
+    except RecursionError:
+        raise UserError("not valid TOML: arrays or tables nested too deeply", file=str(path)) from None
 
 
 def deep_merge(base: dict, over: dict) -> dict:

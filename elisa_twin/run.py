@@ -25,7 +25,7 @@ def parse_set(items: list[str]) -> dict[str, Any]:
             raise UserError(f"expected KEY=VALUE, got {item!r}", file="--set")
         try:
             value = tomllib.loads(f"v = {text}")["v"]
-        except tomllib.TOMLDecodeError:
+        except (ValueError, RecursionError):  # TOMLDecodeError, 4300+ digits, nested too deeply
             value = text.strip()
         out[key] = value
     return out
