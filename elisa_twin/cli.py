@@ -24,10 +24,19 @@ import json
 import signal
 import sys
 import threading
+import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
 from .errors import UserError
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a bad command line as a UserError (one line, exit code 2) instead of printing
+    its usage and exiting; the subcommands' parsers are of this class too."""
+
+    def error(self, message):
+        raise UserError(message, file=self.prog)
 
 
 class Terminated(BaseException):
@@ -218,7 +227,7 @@ def _cmd_runway(args) -> int:
 def _cmd_analyze(args) -> int:
     rest = args.rest
     if rest and rest[0] == "gear-response":
-        p = argparse.ArgumentParser(prog="elisa-twin analyze gear-response")
+        p = _Parser(prog="elisa-twin analyze gear-response")
         p.add_argument("--rig", default="baseline")
         p.add_argument("--aircraft", default="small-transport-6t")
         p.add_argument("--out", default="runs/gear-response")
@@ -249,7 +258,7 @@ def _cmd_snapshot(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="elisa-twin", description="Digital twin of the E-LISA landing-gear iron bird")
+    p = _Parser(prog="elisa-twin", description="Digital twin of the E-LISA landing-gear iron bird")
     from . import __version__
     p.add_argument("--version", action="version", version=f"elisa-twin {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
@@ -317,9 +326,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
     try:
-        return args.func(args)
+        args = build_parser().parse_args(argv)
+        with warnings.catch_warnings(record=True) as caught:    # a refused input's symptoms: not shown
+            code = args.func(args)
+        for w in caught:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno, w.file, w.line)
+        return code
     except UserError as exc:
         print(f"error: {exc.one_line()}", file=sys.stderr)
         return 2
