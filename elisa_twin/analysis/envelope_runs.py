@@ -20,7 +20,7 @@ prediction, point by point, with the same criterion:
   wheel's contact loss are reported beside it.
 
 A point is *inside* when the capability document says X0 <= X0_max(f) for every tabulated f <=
-v_max / L0, else *outside*. An envelope that its own runs contradict (an inside point not reproduced,
+v_max / L0 (and v_max / L0 is within its table), else *outside*. An envelope that its own runs contradict (an inside point not reproduced,
 an outside point reproduced with margin) is a defect of the envelope: `agrees` says so per point.
 
 `analyze_envelope_runs(capability_doc, out_dir, points=None, workers=2)` writes envelope_runs.json,
@@ -47,9 +47,12 @@ SATURATION = 0.999          # |valve command| at or above this counts as saturat
 
 
 def inside_envelope(cap: dict, x0: float, pitch: float) -> bool:
-    """X0 <= X0_max(f) at every tabulated f <= v_max / L0 of the capability document."""
+    """X0 <= X0_max(f) at every tabulated f <= v_max / L0 of the capability document; a pitch whose top
+    frequency lies beyond the tabulated range is outside (nothing is known there)."""
     f = np.asarray(cap["frequency_hz"], float)
     x0_max = np.asarray(cap["x0_max_m"], float)
+    if cap["speed_mps"] / pitch > f[-1] + 1e-9:
+        return False
     sel = f <= cap["speed_mps"] / pitch + 1e-9
     return bool(np.all(x0 <= x0_max[sel] + 1e-9))
 

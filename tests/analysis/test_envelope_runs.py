@@ -28,6 +28,7 @@ def test_inside_means_below_x0_max_at_every_frequency_the_pitch_reaches():
     assert not E.inside_envelope(cap, 0.006, 10.0)      # 6 Hz: above 3 Hz nothing passes
     assert E.inside_envelope(cap, 0.020, 40.0)          # 1.5 Hz
     assert not E.inside_envelope(cap, 0.020, 30.0)      # 2 Hz: 20 mm > 6 mm
+    assert not E.inside_envelope(cap, 0.001, 7.0)       # 8.6 Hz: beyond the table (8 Hz), nothing known
     pts = E.default_points(cap)
     assert len(pts) == 5
     assert [E.inside_envelope(cap, *p) for p in pts] == [True, True, True, False, False]
