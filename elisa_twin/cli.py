@@ -112,19 +112,21 @@ def _cmd_list(args) -> int:
 def check_file(path: str) -> str:
     """Validate one rig or scenario file; returns its kind or raises UserError."""
     from .params import load_rig, read_toml
-    from .run import resolve_inputs
+    from .run import build_twin, resolve_inputs
     from .paths import SCENARIOS_DIR, shipped_names
     doc = read_toml(Path(path))
     scenario_keys = {"descent", "force_command", "faults", "surface", "initial", "aircraft_model", "brake_command"}
     variant_of_scenario = isinstance(doc.get("base"), str) and doc["base"] in shipped_names(SCENARIOS_DIR)
     if isinstance(doc.get("scenario"), dict) or scenario_keys & set(doc) or variant_of_scenario:
         inputs = resolve_inputs(path)
-        from .loop import Twin
-        Twin(inputs.rig, inputs.scenario)           # rates, stability checks and the model build
+        build_twin(inputs)                          # rates, stability checks and the model build
         return "scenario"
     rig = load_rig(path)
     from .mujoco_rig import build_model
-    build_model(rig)
+    try:
+        build_model(rig)
+    except ValueError as exc:                       # MuJoCo's compiler refuses it (a mass below mjMINVAL)
+        raise UserError(f"cannot build the MJCF model: {exc}", file=path) from None
     return "rig"
 
 

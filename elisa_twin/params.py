@@ -174,6 +174,12 @@ class Sensor(Model):
     full_scale: float
     bits: int
 
+    @model_validator(mode="after")
+    def _range(self):
+        if not self.full_scale > 0 or not 2 <= self.bits <= 32:
+            raise ValueError("full_scale must be > 0 and bits 2..32")
+        return self
+
 
 class Sensors(Model):
     load_cell: Sensor                               # full_scale in N

@@ -76,10 +76,19 @@ def resolve_inputs(scenario_ref: str | Path, sets: dict[str, Any] | None = None)
     return Inputs(rig=rig, scenario=scenario, source=str(path), resolved=resolved)
 
 
+def build_twin(inputs: Inputs) -> Twin:
+    """The twin of a run's inputs. A value the schemas let through but a component refuses (a ValueError
+    or an overflow in a constructor: the sensors, the aircraft model, MuJoCo's compiler) is a UserError."""
+    try:
+        return Twin(inputs.rig, inputs.scenario)
+    except (ValueError, ArithmeticError) as exc:
+        raise UserError(f"cannot build the twin: {exc}", file=inputs.source) from None
+
+
 def simulate(inputs: Inputs, duration: float | None = None, progress: bool = True,
              live: dict | None = None) -> tuple[Twin, RunResult, dict]:
     """Run the twin; `live` = {"connect": ADDR or None, "spawn": bool} streams it to a rerun viewer."""
-    twin = Twin(inputs.rig, inputs.scenario)
+    twin = build_twin(inputs)
     stream = None
     if live:
         from .recording import LiveStream
@@ -87,6 +96,11 @@ def simulate(inputs: Inputs, duration: float | None = None, progress: bool = Tru
                             f"{inputs.scenario.name}-{inputs.sha256[:12]}")
     try:
         result = twin.run(duration=duration, progress=progress, on_block=stream)
+    except ValueError as exc:                       # an initial state the components refuse
+        raise UserError(f"cannot simulate: {exc}", file=inputs.source) from None
+    except ArithmeticError as exc:                  # an overflow (a sensor reading inf): the state ran away
+        raise UserError(f"the simulation diverged ({exc}); try a smaller timestep",
+                        key="simulation.timestep") from None
     finally:
         if stream is not None:
             stream.close()

@@ -139,6 +139,9 @@ class Scenario(Model):
             raise ValueError("aircraft_model: give runway or runway_elements, not both")
         if self.descent.release_depth <= 0:
             raise ValueError("descent.release_depth must be positive")
+        from .command.schedule import Schedule
+        Schedule(self.force_command, "N", "force_command")        # a value in another unit: refused here
+        Schedule(self.brake_command, "N*m", "brake_command")
         return self
 
 
