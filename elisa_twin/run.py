@@ -76,6 +76,10 @@ def resolve_inputs(scenario_ref: str | Path, sets: dict[str, Any] | None = None)
     return Inputs(rig=rig, scenario=scenario, source=str(path), resolved=resolved)
 
 
+#: recorded rows a run may hold in memory (every signal, 8 bytes each): 2.8 h at 1 kHz
+MAX_ROWS = 10_000_000
+
+
 def build_twin(inputs: Inputs) -> Twin:
     """The twin of a run's inputs. A value the schemas let through but a component refuses (a ValueError
     or an overflow in a constructor: the sensors, the aircraft model, MuJoCo's compiler) is a UserError."""
@@ -88,6 +92,12 @@ def build_twin(inputs: Inputs) -> Twin:
 def simulate(inputs: Inputs, duration: float | None = None, progress: bool = True,
              live: dict | None = None) -> tuple[Twin, RunResult, dict]:
     """Run the twin; `live` = {"connect": ADDR or None, "spawn": bool} streams it to a rerun viewer."""
+    length = inputs.scenario.duration if duration is None else duration
+    rows = length / inputs.scenario.record_period
+    if not rows <= MAX_ROWS:
+        raise UserError(f"{length!r} s would record {rows:.3g} rows of signals (at most {MAX_ROWS:.0e}): give a "
+                        f"shorter duration", **({"file": "--duration"} if duration is not None
+                                                 else {"file": inputs.source, "key": "duration"}))
     twin = build_twin(inputs)
     stream = None
     if live:
