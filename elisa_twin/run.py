@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -78,6 +79,8 @@ def resolve_inputs(scenario_ref: str | Path, sets: dict[str, Any] | None = None)
 
 #: recorded rows a run may hold in memory (every signal, 8 bytes each): 2.8 h at 1 kHz
 MAX_ROWS = 10_000_000
+#: MuJoCo's warnings that it reset the state to the initial pose: the simulation diverged
+_RESETS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC")
 
 
 def build_twin(inputs: Inputs) -> Twin:
@@ -92,6 +95,7 @@ def build_twin(inputs: Inputs) -> Twin:
 def simulate(inputs: Inputs, duration: float | None = None, progress: bool = True,
              live: dict | None = None) -> tuple[Twin, RunResult, dict]:
     """Run the twin; `live` = {"connect": ADDR or None, "spawn": bool} streams it to a rerun viewer."""
+    import mujoco
     length = inputs.scenario.duration if duration is None else duration
     rows = length / inputs.scenario.record_period
     if not rows <= MAX_ROWS:
@@ -104,6 +108,9 @@ def simulate(inputs: Inputs, duration: float | None = None, progress: bool = Tru
         from .recording import LiveStream
         stream = LiveStream(twin, live.get("connect"), bool(live.get("spawn")),
                             f"{inputs.scenario.name}-{inputs.sha256[:12]}")
+    warned: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(warned.append)      # printed below unless they say the run diverged
     try:
         result = twin.run(duration=duration, progress=progress, on_block=stream)
     except ValueError as exc:                       # an initial state the components refuse
@@ -112,8 +119,14 @@ def simulate(inputs: Inputs, duration: float | None = None, progress: bool = Tru
         raise UserError(f"the simulation diverged ({exc}); try a smaller timestep",
                         key="simulation.timestep") from None
     finally:
+        mujoco.set_mju_user_warning(previous)
         if stream is not None:
             stream.close()
+    if any(twin.data.warning[getattr(mujoco.mjtWarning, w)].number for w in _RESETS):
+        raise UserError(f"the simulation diverged (MuJoCo reset the state: {next(iter(warned), 'unstable')}); "
+                        "try a smaller timestep", key="simulation.timestep")
+    for text in dict.fromkeys(warned):
+        print(f"WARNING: {text}", file=sys.stderr)
     summary = {
         "scenario": inputs.scenario.name,
         "rig": inputs.rig.name,
