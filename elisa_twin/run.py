@@ -148,6 +148,8 @@ def run_scenario(scenario_ref, out: Path, sets=None, duration=None, rerun=True, 
                  extra_summary: dict | None = None, camera: bool = False, live: dict | None = None) -> dict:
     inputs = resolve_inputs(scenario_ref, sets)
     from .outputs import prepare_out_dir
+    if Path.cwd().resolve().is_relative_to(Path(out).resolve()):
+        raise UserError("is the working folder or holds it: choose another --out", file=str(out))
     prepare_out_dir(Path(out))          # refuse a bad --out before spending time simulating
     twin, result, summary = simulate(inputs, duration, progress, live=live)
     summary.update(extra_summary or {})
