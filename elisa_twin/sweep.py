@@ -83,6 +83,9 @@ def load_sweep(path: str | Path) -> dict:
             raise UserError("unknown key", file=file, key=key)
     if not isinstance(doc.get("scenario"), str):
         raise UserError("missing key (a scenario name or path)", file=file, key="scenario")
+    for key in ("grid", "zip", "random", "plot"):
+        if key in doc and not isinstance(doc[key], dict):
+            raise UserError("must be a table", file=file, key=key)
     grid = doc.get("grid", {})
     zipped = doc.get("zip", {})
     for k, v in grid.items():
@@ -97,17 +100,36 @@ def load_sweep(path: str | Path) -> dict:
                 raise UserError("unknown key", file=file, key=f"random.{k}")
         if not isinstance(rnd.get("n"), int) or rnd["n"] < 1:
             raise UserError("must be an integer >= 1", file=file, key="random.n")
-        if not isinstance(rnd.get("seed"), int):
-            raise UserError("missing key (an integer seed)", file=file, key="random.seed")
+        if not isinstance(rnd.get("seed"), int) or rnd["seed"] < 0:
+            raise UserError("must be an integer >= 0 (the random generator's seed)", file=file, key="random.seed")
+        if not isinstance(rnd.get("params", {}), dict):
+            raise UserError("must be a table", file=file, key="random.params")
         for k, dist in rnd.get("params", {}).items():
             if not isinstance(dist, dict) or len(dist) != 1 or next(iter(dist)) not in ("uniform", "normal", "choice"):
                 raise UserError("must be {uniform=[lo, hi]}, {normal=[mean, std]} or {choice=[...]}",
                                 file=file, key=f"random.params.{k}")
+            kind, arg = next(iter(dist.items()))
+            numbers = isinstance(arg, list) and len(arg) == 2 and all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in arg)
+            if kind == "choice" and not (isinstance(arg, list) and arg) or kind != "choice" and not numbers:
+                raise UserError("must be a non-empty list" if kind == "choice" else "must be two finite numbers",
+                                file=file, key=f"random.params.{k}.{kind}")
+            if kind == "normal" and arg[1] < 0:
+                raise UserError("the standard deviation must be >= 0", file=file, key=f"random.params.{k}.normal")
     overlap = set(grid) & set(zipped) | (set(grid) | set(zipped)) & set((rnd or {}).get("params", {}))
     if overlap:
         raise UserError("key swept twice", file=file, key=sorted(overlap)[0])
-    if not grid and not zipped and rnd is None:
-        raise UserError("nothing to sweep: give [grid], [zip] or [random]", file=file)
+    if not grid and not zipped and not (rnd or {}).get("params"):
+        raise UserError("nothing to sweep: give [grid], [zip] or [random.params]", file=file)
+    plot = doc.get("plot", {})
+    for k in plot:
+        if k not in ("x", "hue", "figures"):
+            raise UserError("unknown key", file=file, key=f"plot.{k}")
+        if k != "figures" and not isinstance(plot[k], str):
+            raise UserError("must be a swept key", file=file, key=f"plot.{k}")
+    figures = plot.get("figures", [])
+    if not (isinstance(figures, list) and all(isinstance(f, str) for f in figures)):
+        raise UserError("must be a list of summary figure names", file=file, key="plot.figures")
     doc["_file"] = file
     doc["_dir"] = str(path.parent)
     return doc
@@ -294,6 +316,8 @@ def sweep(path: str | Path, out: Path, workers: int | None = None, cluster: str 
             duration = to_si(doc["duration"], "s")
         except ValueError as exc:
             raise UserError(str(exc), file=doc["_file"], key="duration") from None
+        if not duration > 0:
+            raise UserError("must be positive", file=doc["_file"], key="duration")
     rerun = bool(doc.get("rerun", False))
     cases = expand_cases(doc)
     # validate every case before starting any (bad keys fail fast, nothing written)
