@@ -378,7 +378,10 @@ def read_profile_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """
     path = Path(path)
     text = read_text(path, "a CSV profile", encoding="utf-8-sig")
-    rows = list(csv.reader(text.splitlines()))
+    try:
+        rows = list(csv.reader(text.splitlines()))
+    except csv.Error as exc:                    # a field longer than csv's limit (128 KiB)
+        raise UserError(f"not a CSV profile: {exc}", file=str(path)) from None
     # skip blank lines but keep line numbers
     numbered = [(i + 1, r) for i, r in enumerate(rows) if r and any(c.strip() for c in r)]
     if not numbered:
