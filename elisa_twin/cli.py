@@ -28,15 +28,10 @@ import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
-from .errors import UserError
+from .errors import ArgumentParser, UserError
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse that reports a bad command line as a UserError (one line, exit code 2) instead of printing
-    its usage and exiting; the subcommands' parsers are of this class too."""
-
-    def error(self, message):
-        raise UserError(message, file=self.prog)
+_Parser = ArgumentParser          # errors.ArgumentParser: a bad command line is one UserError line
 
 
 class Terminated(BaseException):

@@ -5,6 +5,8 @@ The CLI catches `UserError`, prints `error: <message>` on stderr and exits with 
 
 from __future__ import annotations
 
+import argparse
+
 
 class UserError(Exception):
     """Bad input from the user (a file, a key, a value, a command-line option)."""
@@ -24,3 +26,11 @@ class UserError(Exception):
         prefix = ": ".join(where)
         text = f"{prefix}: {self.reason}" if prefix else self.reason
         return " ".join(text.split())  # one line, always
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse that reports a bad command line as a UserError (one line, exit code 2) instead of printing
+    its usage and exiting; every `elisa-twin` command's parser is of this class."""
+
+    def error(self, message):
+        raise UserError(message, file=self.prog)

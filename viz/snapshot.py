@@ -242,12 +242,21 @@ def _seconds(text: str) -> float:
     return float(s)
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    """A bad command line is one line `error: ...` and exit code 2, as for every elisa-twin command (viz does
+    not import elisa_twin, so not its UserError)."""
+
+    def error(self, message):
+        print(f"error: {self.prog}: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
 def main_snapshot(argv: list[str] | None = None) -> int:
     """``elisa-twin snapshot RECORDING.rrd --at T --out FILE.png``: 0 on success, 2 on a usage error (missing
     file, bad time) or a missing setup (no Vulkan: the packages to install), 1 if the viewer fails otherwise.
     Errors are one line ``error: ...`` on stderr, as for every ``elisa-twin`` command."""
     prog = "elisa-twin snapshot"
-    p = argparse.ArgumentParser(prog=prog, description="render a recording at one instant to a PNG (headless)")
+    p = _OneLineParser(prog=prog, description="render a recording at one instant to a PNG (headless)")
     p.add_argument("recording", help="a recording.rrd")
     p.add_argument("--at", required=True, help="simulated time in seconds, e.g. 2 or '2 s'")
     p.add_argument("--out", required=True, help="output .png")

@@ -25,14 +25,10 @@ import re
 import sys
 from pathlib import Path
 
-from ..errors import UserError
+from ..errors import ArgumentParser, UserError
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse that reports bad options as a UserError (one line, exit code 2) instead of exiting."""
-
-    def error(self, message):
-        raise UserError(message, file=self.prog)
+_Parser = ArgumentParser          # errors.ArgumentParser: bad options are one UserError line
 
 
 def _force(text: str, key: str) -> float:

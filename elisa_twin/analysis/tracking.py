@@ -109,17 +109,12 @@ def force_tracking_gain(signals, lo_speed: float, hi_speed: float, band: tuple[f
 
 def main_tracking(argv: list[str]) -> int:
     """`elisa-twin analyze tracking RUN_DIR --speeds LO,HI [--band F1,F2] [--measured NAME]`."""
-    import argparse
     import json
     from pathlib import Path
 
-    from ..errors import UserError
+    from ..errors import ArgumentParser, UserError
 
-    class _Parser(argparse.ArgumentParser):
-        def error(self, message):
-            raise UserError(message, file=self.prog)
-
-    p = _Parser(prog="elisa-twin analyze tracking",
+    p = ArgumentParser(prog="elisa-twin analyze tracking",
                 description="gain and phase lag of the load-cell force over the force command in a drum-speed window")
     p.add_argument("run_dir", help="a run folder (signals.parquet)")
     p.add_argument("--speeds", required=True, help="LO,HI drum tip speeds in m/s, e.g. 19,25")

@@ -38,7 +38,6 @@ Functions:
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -48,7 +47,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from ..errors import UserError
+from ..errors import ArgumentParser, UserError
 from .runway import read_profile_csv
 
 __all__ = [
@@ -129,6 +128,12 @@ class IriResult:
         }
 
 
+#: resampling and segment bounds: 1e8 samples is 10,000 km at the 0.1 m step (0.8 GB), 1e5 segments far more
+#: than any runway report lists
+MAX_SAMPLES = 1e8
+MAX_SEGMENTS = 100_000
+
+
 def _uniform(distance: np.ndarray, elevation: np.ndarray, dx: float | None):
     steps = np.diff(distance)
     med = float(np.median(steps))
@@ -139,7 +144,11 @@ def _uniform(distance: np.ndarray, elevation: np.ndarray, dx: float | None):
         dx = min(med, IRI_BASE_LENGTH)
     elif uniform and abs(dx - med) <= 1e-9 * med:
         return distance, elevation, med
-    n = int(math.floor((distance[-1] - distance[0]) / dx + 1e-9)) + 1
+    steps_f = (distance[-1] - distance[0]) / dx
+    if not steps_f <= MAX_SAMPLES:
+        raise ValueError(f"profile too long to resample: {distance[-1] - distance[0]:.4g} m at dx {dx:g} m is more "
+                         f"than {MAX_SAMPLES:.0e} samples")
+    n = int(math.floor(steps_f + 1e-9)) + 1
     x = distance[0] + dx * np.arange(n)
     return x, np.interp(x, distance, elevation), float(dx)
 
@@ -176,9 +185,12 @@ def iri(distance, elevation, *, segment_length: float | None = None, dx: float |
     total = 1000.0 * float(np.mean(rs))
     segments: list[tuple[float, float, float]] = []
     if segment_length is not None:
+        if length / segment_length > MAX_SEGMENTS:
+            raise ValueError(f"segment_length {segment_length:g} m cuts the {length:.4g} m profile into more than "
+                             f"{MAX_SEGMENTS} segments")
         mid = x[: yp.size] + 0.5 * dx          # midpoint of each step of the quarter car
         idx = np.floor((mid - x[0]) / segment_length + 1e-12).astype(np.int64)
-        for j in range(int(idx.max()) + 1):
+        for j in np.unique(idx):
             sel = idx == j
             if np.any(sel):
                 a = float(x[0] + j * segment_length)
@@ -236,7 +248,7 @@ def main_iri(argv: list[str] | None = None, *, out=None) -> int:
     --json. Returns 0; bad input raises UserError (the CLI prints it and exits 2).
     """
     out = out or sys.stdout
-    parser = argparse.ArgumentParser(prog="elisa-twin runway iri",
+    parser = ArgumentParser(prog="elisa-twin runway iri",
                                      description="International Roughness Index of a profile CSV (mm/m)")
     parser.add_argument("profile", help="CSV with the header distance_m,elevation_m")
     parser.add_argument("--json", action="store_true", help="print one JSON object")

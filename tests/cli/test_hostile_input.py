@@ -615,10 +615,8 @@ def test_random_command_lines(command, rest, capfd):
         outcome(rc, err, folder, before, lines=max(1, len(rest)) if command == "check" else 1)
 
 
-# ---- known failures (command/roughness.py, viz/snapshot.py): strict xfails, to go with their fix ---------
+# ---- runway iri and snapshot options; a profile too long to resample; a tiny --segment -----------------
 
-@pytest.mark.xfail(strict=True, reason="command/roughness.py main_iri uses a plain argparse parser: usage line "
-                                        "plus 'elisa-twin runway iri: error: ...', two lines")
 @pytest.mark.parametrize("rest", [["--bogus"], ["--segment", "abc"], []], ids=["unknown", "bad-number", "missing"])
 def test_runway_iri_bad_options_are_one_line(rest, capfd):
     with sandbox() as folder:
@@ -627,8 +625,6 @@ def test_runway_iri_bad_options_are_one_line(rest, capfd):
         refused_cleanly(rc, err, folder, before)
 
 
-@pytest.mark.xfail(strict=True, reason="viz/snapshot.py main_snapshot uses a plain argparse parser: usage line "
-                                        "plus 'elisa-twin snapshot: error: ...', two lines")
 def test_snapshot_bad_options_are_one_line(capfd):
     with sandbox() as folder:
         before = tree(folder)
@@ -636,13 +632,20 @@ def test_snapshot_bad_options_are_one_line(capfd):
         refused_cleanly(rc, err, folder, before)
 
 
-@pytest.mark.xfail(strict=True, raises=OverflowError,
-                   reason="command/roughness.py _uniform: (last - first) / dx overflows int() (a MemoryError for "
-                          "spans of ~1e9 m); iri_from_csv turns only ValueError into a UserError")
 def test_iri_of_a_profile_too_long_to_resample(capfd):
     with sandbox() as folder:
         path = folder / "profile.csv"
         path.write_text("distance_m,elevation_m\n0,0\n1,0\n1e308,0\n")
         before = tree(folder)
         rc, _, err = cli(["runway", "iri", str(path)], capfd)
+        refused_cleanly(rc, err, folder, before)
+
+
+def test_iri_with_a_segment_too_small_for_the_profile(capfd):
+    """--segment 1e-6 on a shipped runway used to loop ~3e8 times: refused in one line."""
+    from elisa_twin.paths import DATA_DIR
+    csv = DATA_DIR / "runways" / "synthetic-class-b-300m.csv"
+    with sandbox() as folder:
+        before = tree(folder)
+        rc, _, err = cli(["runway", "iri", str(csv), "--segment", "1e-6"], capfd)
         refused_cleanly(rc, err, folder, before)
