@@ -26,11 +26,15 @@ Models (x the true value, y what the RT computer reads, t0 the onset):
     bypass_clogged      by-pass area 0                                    (contamination of the orifice)
     ema_unpowered       EMA i gets no force command: its controller holds it retracted, the other three
                         carry their shares only (the brake control unit does not redistribute)
+    ema_jammed          EMA i's drive train seized at t0 (ball-screw nut or gearbox jam): motor, gear, screw
+                        and ram held at their positions, speeds 0, restored every base step; its clamp share
+                        stays at its value at t0 whatever the command (the anti-skid cannot release it), its
+                        motor current rises as its force loop pushes against the jam
     drum_motor_trip     drum drive torque 0
     rt_overrun          the valve command one more controller period late (a missed RT deadline)
 
 `fault_active` (signal) counts the active faults; each onset is an event `fault_<kind>` in the summary.
-The HLA faults act on the electro-hydraulic HLA, ema_unpowered on the E-brake: with the ideal models
+The HLA faults act on the electro-hydraulic HLA, ema_unpowered and ema_jammed on the E-brake: with the ideal models
 (characterization options) they are refused when the twin is built (`check_models`).
 """
 
@@ -46,10 +50,11 @@ from .schema import Model, Q
 
 KINDS = ("load_cell_bias", "load_cell_drift", "load_cell_stuck", "load_cell_noise", "load_cell_dropout",
          "lvdt_stuck", "valve_null_bias", "valve_coil_open", "valve_spool_jam", "supply_loss",
-         "bypass_clogged", "ema_unpowered", "drum_motor_trip", "rt_overrun")
+         "bypass_clogged", "ema_unpowered", "ema_jammed", "drum_motor_trip", "rt_overrun")
 #: the parameter each kind needs (None: none)
 NEEDS = {"load_cell_bias": "bias", "load_cell_drift": "rate", "load_cell_noise": "std",
-         "valve_null_bias": "offset", "supply_loss": "time_constant", "ema_unpowered": "ema"}
+         "valve_null_bias": "offset", "supply_loss": "time_constant", "ema_unpowered": "ema",
+         "ema_jammed": "ema"}
 
 
 class Fault(Model):
@@ -63,7 +68,7 @@ class Fault(Model):
     seed: int = 0                             # load_cell_noise
     offset: Q("", ge=-1, le=1) | None = None  # valve_null_bias; valve_coil_open's fail-safe (default -0.05)
     time_constant: Q("s", gt=0) | None = None  # supply_loss
-    ema: int | None = None                    # ema_unpowered: 1..4
+    ema: int | None = None                    # ema_unpowered, ema_jammed: 1..4
 
     @model_validator(mode="after")
     def _complete(self):
@@ -79,7 +84,7 @@ class Fault(Model):
 
 #: the kinds that need the electro-hydraulic HLA / the E-brake
 HLA_KINDS = {k for k in KINDS if k.startswith(("load_cell", "lvdt", "valve", "bypass", "supply", "rt_"))}
-EBRAKE_KINDS = {"ema_unpowered"}
+EBRAKE_KINDS = {"ema_unpowered", "ema_jammed"}
 
 
 def check_models(faults: list[Fault], hla_model: str, brake_model: str) -> None:
@@ -164,6 +169,10 @@ class FaultSet:
         for i, f in self._active("supply_loss"):
             p = min(p, p_r + (p_s0 - p_r) * math.exp(-(t - self.onset[i]) / f.time_constant))
         return p
+
+    def jammed_emas(self) -> list[int]:
+        """The EMAs (0-based) whose drive train is seized."""
+        return [f.ema - 1 for _, f in self._active("ema_jammed")]
 
     def ema_commands(self, f_cmds: np.ndarray) -> np.ndarray:
         for _, f in self._active("ema_unpowered"):

@@ -369,6 +369,9 @@ class Twin:
                 if faults.count:
                     if faults.active("ema_unpowered"):     # check_models: only with the E-brake
                         brake.f_cmds = faults.ema_commands(brake.f_cmds.copy())
+                    if faults.active("ema_jammed"):
+                        for i in faults.jammed_emas():
+                            brake.jam(i)
                     if faults.active("drum_motor_trip"):
                         motor_torque = 0.0
             ctrl[i_hla] = hla.step(dt, meas)

@@ -23,7 +23,7 @@ import numpy as np
 
 from actuators.ema import BRK_N_OUT, BRK_O_FN, BRK_O_FORCE, BRK_O_IQ, BRK_O_SPEED, BrakeParams, EBrake
 from actuators.ema.brake_stack import brake_torque_hold
-from actuators.ema.ema import EMA_S_TICK
+from actuators.ema.ema import EMA_S_TH_M, EMA_S_TICK, EMA_S_V_RS
 
 from ..params import Rig
 
@@ -59,6 +59,19 @@ class ElectromechanicalBrake:
         self.torque = 0.0
         self.out[:] = 0.0
         self._idle = True     # never commanded since reset: the rest state is an exact fixed point
+        self._jammed: dict[int, np.ndarray] = {}   # EMA index -> its frozen drive-train states (faults.py)
+
+    def jam(self, i: int) -> None:
+        """EMA i's drive train seizes now (faults.py ema_jammed): motor, gear and screw angles and the ram
+        position held, their speeds 0 (states EMA_S_TH_M..EMA_S_V_RS, angle/speed pairs)."""
+        if i not in self._jammed:
+            frozen = self.ema_states[i, EMA_S_TH_M:EMA_S_V_RS + 1].copy()
+            frozen[1::2] = 0.0
+            self._jammed[i] = frozen
+
+    def _hold_jammed(self) -> None:
+        for i, frozen in self._jammed.items():
+            self.ema_states[i, EMA_S_TH_M:EMA_S_V_RS + 1] = frozen
 
     def control(self, t: float, brake_cmd: float, meas) -> None:
         self.clamp_cmd = max(brake_cmd, 0.0) / self.torque_per_clamp
@@ -72,7 +85,13 @@ class ElectromechanicalBrake:
                 self.ema_states[:, EMA_S_TICK] += self.n_sub
                 return 0.0
             self._idle = False
+        if self._jammed:
+            self._hold_jammed()
         out = self.brake.step(self.ema_states, self.stack_state, self.f_cmds, dt, self.n_sub, self.out)
+        if self._jammed:
+            self._hold_jammed()
+            for i in self._jammed:
+                out[BRK_O_SPEED + i] = 0.0          # the seized motor: the step's trial motion is undone
         self.torque = brake_torque_hold(out[BRK_O_FN], meas.wheel_speed, meas.wheel_other_torque,
                                         self.inertia_over_dt, self.p_stack)
         return self.torque

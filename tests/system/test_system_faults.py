@@ -36,6 +36,22 @@ def test_one_ema_unpowered_brakes_with_three_quarters_and_stops_later():
     assert faulty.summary["reached_standstill"]
 
 
+def test_a_jammed_ema_keeps_its_clamp_when_the_brake_opens():
+    """EMA 1 seizes 1 s into the braking: its motor stands still from then on, and when the brake opens at
+    the ascent the three healthy EMAs release to 0 while the jammed one still clamps (measured: 5.37 kN at
+    the jam, 9.0 kN at the end: the stack's floating disks shift as the others retract), its motor current
+    driving against the jam (-8 A)."""
+    f = et.run("fault-ema-jammed", progress=False)
+    t0 = f.events["fault_ema_jammed"]
+    assert t0 == pytest.approx(f.events["braking"] + 1.0, abs=2e-3)
+    assert np.max(np.abs(_win(f, "ema1_speed", t0 + 0.002, 1e9))) == 0.0
+    end = {i: float(f[f"ema{i}_force"][-1]) for i in range(1, 5)}
+    assert f["clamp_cmd"][-1] == 0.0 and all(end[i] < 50.0 for i in (2, 3, 4))
+    assert end[1] > 0.9 * float(np.interp(t0, f["time"], f["ema1_force"])) > 4e3
+    assert f["clamp_force"][-1] == pytest.approx(end[1], rel=1e-6)
+    assert f["ema1_iq"][-1] < -1.0                    # its force loop pushes back against the jam
+
+
 def test_load_cell_bias_puts_the_true_force_below_the_command():
     """+2 kN zero shift: the loop regulates the reading, so the force on the leg is 2 kN low (+-150 N)."""
     healthy = et.run("landing-dry-55", duration=4.8, progress=False)
