@@ -94,6 +94,21 @@ def _rig_options(p: argparse.ArgumentParser, out: str) -> None:
                         "frame (blocked-load characterization, the paper's Fig. 11 mean of 0 kN)")
 
 
+def _read_document(path: str, kind: str, keys: tuple[str, ...]) -> dict:
+    """An analysis' JSON output given on the command line, with the keys the next analysis needs."""
+    import json
+    src = Path(path)
+    if not src.is_file():
+        raise UserError("no such file", file=str(src))
+    try:
+        doc = json.loads(src.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise UserError(f"not JSON ({exc})", file=str(src)) from None
+    if not (isinstance(doc, dict) and all(doc.get(k) not in (None, [], {}) for k in keys)):
+        raise UserError(f"not a {kind} (needs {', '.join(repr(k) for k in keys)})", file=str(src))
+    return doc
+
+
 def _fmt(v, unit: str) -> str:
     return "n/a" if v is None else f"{v:.2f} {unit}"
 
@@ -206,8 +221,6 @@ def main_analyze(argv: list[str]) -> int:
                   f"bandwidth {_fmt(w['bandwidth_hz'], 'Hz')}, peak {_fmt(w['peak_db'], 'dB')}")
         return 0
     if what == "capability":
-        import json
-
         from .capability import analyze_capability
         p = _Parser(prog="elisa-twin analyze capability",
                     description="rig capability envelope vs runway demand (paper Fig. 12-13) from closed-loop tests")
@@ -219,16 +232,7 @@ def main_analyze(argv: list[str]) -> int:
                        help="aircraft landing mass and pitch inertia scaled (as scenario.aircraft_model.mass_factor)")
         p.add_argument("--out", default="runs/capability")
         a = p.parse_args(rest)
-        src = Path(a.closed_loop)
-        if not src.is_file():
-            raise UserError("no such file", file=str(src))
-        try:
-            cl = json.loads(src.read_text())
-            ok = isinstance(cl, dict) and cl.get("amplitudes") and cl.get("cases")
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise UserError(f"not JSON ({exc})", file=str(src)) from None
-        if not ok:
-            raise UserError("not a closed_loop.json (needs 'amplitudes' and 'cases')", file=str(src))
+        cl = _read_document(a.closed_loop, "closed_loop.json", ("amplitudes", "cases"))
         if not (math.isfinite(a.speed) and a.speed > 0):
             raise UserError("must be a positive speed in m/s", key="--speed")
         if not (math.isfinite(a.mass_factor) and a.mass_factor > 0):
@@ -250,8 +254,6 @@ def main_analyze(argv: list[str]) -> int:
                   f"   (paper {'10 m' if x0 < 0.01 else '35.9 m'})")
         return 0
     if what == "envelope-runs":
-        import json
-
         from .envelope_runs import analyze_envelope_runs
         p = _Parser(prog="elisa-twin analyze envelope-runs",
                     description="the capability envelope checked in the time domain: sinusoidal runways braking from 60 m/s")
@@ -260,15 +262,7 @@ def main_analyze(argv: list[str]) -> int:
         p.add_argument("--out", default="runs/envelope-runs")
         p.add_argument("--workers", type=int, default=2)
         a = p.parse_args(rest)
-        src = Path(a.capability)
-        if not src.is_file():
-            raise UserError("no such file", file=str(src))
-        try:
-            cap = json.loads(src.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise UserError(f"not JSON ({exc})", file=str(src)) from None
-        if not (isinstance(cap, dict) and all(k in cap for k in ("frequency_hz", "x0_max_m", "x0_m", "min_pitch_m", "speed_mps"))):
-            raise UserError("not a capability.json (needs frequency_hz, x0_max_m, x0_m, min_pitch_m, speed_mps)", file=str(src))
+        cap = _read_document(a.capability, "capability.json", ("frequency_hz", "x0_max_m", "x0_m", "min_pitch_m", "speed_mps"))
         points = None
         if a.points:
             try:

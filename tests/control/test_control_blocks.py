@@ -105,3 +105,17 @@ def test_transport_delay_shifts_by_whole_periods(n):
     d = TransportDelay(n)
     out = [d.push(float(k)) for k in range(1, 8)]
     assert out == [0.0] * n + [float(k) for k in range(1, 8 - n)]
+
+
+def test_feed_forward_lead_is_k_f_times_set_plus_tau_times_its_rate():
+    """k_f_lead tau: on a set ramp of slope r the feed-forward settles to K_F (F_c + tau r) (the filtered
+    backward difference of a ramp is exact once its filter has settled); tau = 0 is eq. (1)'s K_F F_c."""
+    base = dict(k_i=0.0, k_p=0.0, k_d=0.0, k_f=6.2e-6, k_x=0.0, k_0=1.0, rate_ff_max=0.0, derivative_filter=2e-3)
+    lead, plain = ForceLoop(ForceLoopGains(**base, k_f_lead=0.014), T), ForceLoop(ForceLoopGains(**base), T)
+    r = 5e4                                           # N/s
+    for k in range(1, 200):
+        f = 20e3 + r * k * T
+        u_lead = lead.step(f, f, -1.0, 1.0)
+        u_plain = plain.step(f, f, -1.0, 1.0)
+    assert u_plain == pytest.approx(6.2e-6 * f, rel=1e-12)
+    assert u_lead == pytest.approx(6.2e-6 * (f + 0.014 * r), rel=1e-9)

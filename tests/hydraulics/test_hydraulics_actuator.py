@@ -352,3 +352,14 @@ def test_actuators_do_not_import_mujoco():
             "bad = [m for m in ('mujoco', 'elisa_twin', 'viz') if m in sys.modules]; "
             "sys.exit(1 if bad else 0)")
     assert subprocess.run([sys.executable, "-c", code], cwd=None).returncode == 0
+
+
+def test_a_through_rod_cylinder_has_the_annulus_on_both_sides():
+    from actuators.hydraulics.cylinder import Cylinder
+    single = Cylinder.from_bore(0.1, 0.063, 0.6, 1.5e-4, 1.5e-4, 0.0)
+    double = Cylinder.from_bore(0.1, 0.063, 0.6, 1.5e-4, 1.5e-4, 0.0, through_rod=True)
+    annulus = math.pi / 4 * (0.1 ** 2 - 0.063 ** 2)
+    assert (single.piston_area, single.annulus_area) == pytest.approx((math.pi / 4 * 0.1 ** 2, annulus))
+    assert double.piston_area == double.annulus_area == pytest.approx(annulus)
+    assert double.force(100e5, 100e5) == 0.0           # equal pressures: no force (the single rod pushes)
+    assert single.force(100e5, 100e5) == pytest.approx(100e5 * math.pi / 4 * 0.063 ** 2)

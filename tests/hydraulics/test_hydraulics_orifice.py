@@ -93,3 +93,24 @@ def test_closed_orifice_passes_nothing():
 def test_orifice_validation_names_field(bp, field, bad):
     with pytest.raises(ValueError, match=field):
         dc.replace(bp, **{field: bad})
+
+
+def test_a_capillary_bundle_in_the_orifice_law_is_hagen_poiseuille():
+    """The baseline's laminar by-pass: n capillaries of bore d and length L, written as the orifice law with
+    area n pi d^2 / 4, hydraulic diameter d and lambda_crit = 128 C_d L / d. Its laminar slope is
+    n pi d^4 / (128 mu L) (Hagen-Poiseuille), and at 63 bar the flow stays within 1 % of linear."""
+    from elisa_twin.actuation.electrohydraulic_hla import hla_params
+    from elisa_twin.params import load_rig
+    rig = load_rig("baseline")
+    p = hla_params(rig)
+    bp, fluid, temp = p.bypass, p.fluid, rig.hydraulics.oil_temperature
+    n, d, L = 360, 0.5e-3, 0.42                       # the bundle of baseline.toml
+    assert bp.area == pytest.approx(n * math.pi / 4 * d ** 2, rel=1e-3)
+    assert bp.critical_flow_number == pytest.approx(128 * bp.discharge_coefficient * L / d, rel=1e-4)
+    rho, nu = fluid.density(temp), fluid.kinematic_viscosity(temp)
+    hp = n * math.pi * d ** 4 / (128 * rho * nu * L)
+    args = (bp.discharge_coefficient * bp.area, bp.hydraulic_diameter, bp.critical_flow_number, rho, nu)
+    _, slope0 = O.orifice_flow(1.0, *args)
+    assert slope0 == pytest.approx(hp, rel=2e-3)
+    q63, _ = O.orifice_flow(63e5, *args)
+    assert q63 == pytest.approx(hp * 63e5, rel=0.01)
