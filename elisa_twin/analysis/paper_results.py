@@ -8,11 +8,13 @@ Electrical Landing Gear Systems", Aerospace 2022, 9, 114.
 
 - R1 (Fig. 10): open-loop force-loop gain margin 25.6 dB and phase margin 82.7 deg; tolerance ±2 dB,
   ±5 deg. Twin: `analyze margins` (L = C z^-n G from a stepped sine at the valve input at 30 kN of
-  load-cell force, 1 % valve amplitude, the leg on the stationary drum), margins by python-control.
+  load-cell force, 1 % valve amplitude, the leg on the stationary drum), margins by python-control;
+  and, as a second row set, on the locked fixture at 0 kN with the rig `paper-eq1` (eq. (1) alone, gains
+  tuned on the blocked load).
 - R2 (Fig. 11): closed-loop -3 dB bandwidth 8.9 Hz at ±5 kN (±0.9 Hz), below 1 Hz at ±50 kN ("above
   40 kN"), peaks < 1 dB. Twin: `analyze closed-loop` sine tests, first harmonic of `load_cell_force`
   over `force_cmd`; on the leg at a 30 kN mean (the tire only pushes: the paper's "mean 0 kN" is
-  impossible there) and, as a second row set, on the locked fixture at a mean of 0 kN.
+  impossible there) and, as a second row set, on the locked fixture at a mean of 0 kN (rig `paper-eq1`).
 - R3 (§3.1): landing-gear leg first resonance ~2.25 Hz (±0.05 Hz). Twin: `analyze gear-response`,
   the mode of the linearised aircraft-on-gears model that dominates the main-leg force (22 m/s, lift on).
 - R4 (Fig. 12-13): irregularities <= 6 mm reproduced at every speed up to 60 m/s down to a 10 m pitch
@@ -73,16 +75,27 @@ def _fmt(v, spec: str = ".2f", unit: str = "") -> str:
 
 # ---- R1 ----------------------------------------------------------------------------------------------
 
-R1_TEMPLATE = [("R1", "gain margin (30 kN, 1 % valve)", "25.6 dB (Fig. 10)", R1_GM.text),
-               ("R1", "phase margin (30 kN, 1 % valve)", "82.7 deg (Fig. 10)", R1_PM.text)]
+def _rig_text(rig: str | None) -> str:
+    return "" if rig in (None, "baseline") else f", rig {rig}"
 
 
-def rows_r1(doc: dict, command: str, *, quick: bool = False) -> list[Row]:
+def r1_label(fixture: str, rig: str | None = None) -> str:
+    """The operating point of an R1 row set before it ran (the template's label)."""
+    force = "0 kN" if fixture == "locked" else "30 kN"
+    return f"{force} load cell, {fixture} fixture, 1 % valve{_rig_text(rig)}"
+
+
+def r1_template(label: str) -> list[tuple[str, str, str, str]]:
+    return [("R1", f"gain margin ({label})", "25.6 dB (Fig. 10)", R1_GM.text),
+            ("R1", f"phase margin ({label})", "82.7 deg (Fig. 10)", R1_PM.text)]
+
+
+def rows_r1(doc: dict, command: str, *, quick: bool = False, rig: str | None = None) -> list[Row]:
     """Gain and phase margins of `analyze margins` (margins.json), at its operating point; in full mode
     also the closed-loop injection cross-check near the crossover (informational)."""
     op = doc.get("operating_point", {})
     where = (f"{op.get('force_n', float('nan')) / 1e3:g} kN load cell, {op.get('fixture', '?')} fixture, "
-             f"{op.get('excitation', {}).get('valve_amplitude', float('nan')) * 100:g} % valve")
+             f"{op.get('excitation', {}).get('valve_amplitude', float('nan')) * 100:g} % valve{_rig_text(rig)}")
     gm, pm = doc.get("gain_margin_db"), doc.get("phase_margin_deg")
     rows = [
         check_row("R1", f"gain margin ({where})", "25.6 dB (Fig. 10)", gm, R1_GM, command, unit="dB",
@@ -90,7 +103,7 @@ def rows_r1(doc: dict, command: str, *, quick: bool = False) -> list[Row]:
         check_row("R1", f"phase margin ({where})", "82.7 deg (Fig. 10)", pm, R1_PM, command, unit="deg",
                   twin=f"{_fmt(pm, '.1f', 'deg')} at {_fmt(doc.get('gain_crossover_hz'), '.2f', 'Hz')}"),
     ]
-    what = "closed-loop injection check of L near the gain crossover"
+    what = f"closed-loop injection check of L near the gain crossover ({where})"
     if "closed_loop_check" in doc:
         c = doc["closed_loop_check"]
         rows.append(info_row("R1", what, "-", f"max |dL| {c['max_abs_mag_diff_db']:.2f} dB, "
@@ -139,19 +152,19 @@ def r2_template(label: str) -> list[tuple[str, str, str, str]]:
             ("R2", f"largest closed-loop peak, {label}", "< 1 dB (Fig. 11)", R2_PEAK.text)]
 
 
-def r2_label(doc_or_fixture, mean: float | None = None) -> str:
+def r2_label(doc_or_fixture, mean: float | None = None, rig: str | None = None) -> str:
     if isinstance(doc_or_fixture, dict):
         fixture, mean = doc_or_fixture.get("fixture", "free"), doc_or_fixture.get("mean_n", 0.0)
     else:
         fixture = doc_or_fixture
     where = "locked fixture" if fixture == "locked" else "leg on the drum"
-    return f"mean {mean / 1e3:g} kN, {where}"
+    return f"mean {mean / 1e3:g} kN, {where}{_rig_text(rig)}"
 
 
-def rows_r2(doc: dict, command: str, *, quick: bool = False) -> list[Row]:
+def rows_r2(doc: dict, command: str, *, quick: bool = False, rig: str | None = None) -> list[Row]:
     """Bandwidths at ±5 kN and ±50 kN and the largest peak of `analyze closed-loop` (closed_loop.json),
-    with the mean force and fixture stated; the other amplitudes' bandwidths as an informational row."""
-    label = r2_label(doc)
+    with the mean force, fixture and rig stated; the other amplitudes' bandwidths as an informational row."""
+    label = r2_label(doc, rig=rig)
     f_top = max(c["freq_hz"] for c in doc["cases"])
     a5, a50 = _amp(doc, 5e3), _amp(doc, 50e3)
     rows = [
@@ -448,6 +461,7 @@ def rows_r7(factor: float, run, base_run, cap: dict | None, base_cap: dict | Non
     return rows
 
 
-__all__ = ["rows_r1", "rows_r2", "rows_r3", "rows_r4", "rows_r5", "rows_r6", "rows_r7", "R1_TEMPLATE", "r2_template",
+__all__ = ["rows_r1", "rows_r2", "rows_r3", "rows_r4", "rows_r5", "rows_r6", "rows_r7", "r1_label",
+           "r1_template", "r2_template",
            "R3_TEMPLATE", "R4_TEMPLATE", "R5_TEMPLATE", "r6_template", "r7_template", "disks_for_mass",
            "equivalent_mass", "min_pitch_for", "sinusoid_profile", "sinusoid_iri", "failed_rows", "SOURCE"]

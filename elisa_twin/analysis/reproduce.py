@@ -4,9 +4,12 @@
 
 Runs, in-process through the API (api.py, the same functions as the `analyze` and `run` commands):
 
-- R1 `analyze margins` (30 kN, 1 % valve; the closed-loop injection check in full mode only);
+- R1 `analyze margins` on the leg (30 kN, 1 % valve) and on the locked fixture (0 kN; the closed-loop
+  injection check in full mode only);
 - R2 `analyze closed-loop` on the leg (mean 30 kN) and on the locked fixture (mean 0 kN): ±5-50 kN over
   0.2-30 Hz (quick: ±5 and ±50 kN at 10 frequencies, 1 settling + 2 analysed periods);
+  the locked-fixture rows run the rig `paper-eq1` when the rig is `baseline` (LOCKED_RIG: eq. (1) alone,
+  gains tuned on the blocked load, the paper's Figs. 10-11 set-up), any other --rig as given;
 - R3 `analyze gear-response`; R4 `analyze capability` on the R2 leg tests, the IRI of the sinusoidal
   runways it reproduces (`runway iri` on the profiles written to DIR/capability/);
 - R5 `run landing-dry-55`; R6 `run irregular-5mm-10m-60` and `analyze tracking` of it; R7 the same run
@@ -49,12 +52,14 @@ QUICK_FREQS = (0.6, 1.0, 1.6, 2.5, 4.0, 6.3, 8.0, 10.0, 12.5)       # Hz: both s
 QUICK_GEAR_POINTS = 40            # frequencies of the gear-response curves in --quick (197 in full; R3 is the same)
 LEG_MEAN = 30e3                                                         # N, closed_loop.DEFAULT_MEAN
 LANDING = "landing-dry-55"
+LOCKED_RIG = {"baseline": "paper-eq1"}     # rig of the locked-fixture rows (R1, R2) per --rig; others: --rig itself
 IDS = ("R1", "R2", "R3", "R4", "R5", "R6", "R7")
 ROOT = Path(__file__).resolve().parents[2]
 README = ROOT / "README.md"          # the checkout's (editable install); else --update-readme uses ./README.md
 
 FIGURES = {
     "margins": "fig10_open_loop.png",
+    "margins-locked": "fig10_open_loop_locked.png",
     "closed-loop": "fig11_closed_loop.png",
     "closed-loop-locked": "fig11_closed_loop_locked.png",
     "gear-response": "fig12_gear_response.png",
@@ -198,14 +203,24 @@ class _Reproduction:
         self.figures: list[str] = []
         self.docs: dict = {}
         self.rig_opt = "" if rig == "baseline" else f" --rig {shlex.quote(rig)}"
+        self.locked_rig = LOCKED_RIG.get(rig, rig)
         self.run_rig = "" if rig == "baseline" else f" --set scenario.rig={shlex.quote(rig)}"
 
     # commands ---------------------------------------------------------------------------------------
     def d(self, sub: str) -> str:
         return shlex.quote(f"{self.D.rstrip('/')}/{sub}")
 
-    def cmd_margins(self) -> str:
-        return f"elisa-twin analyze margins{self.rig_opt}{' --no-check' if self.quick else ''} --out {self.d('margins')}"
+    def fixture_rig(self, fixture: str) -> str:
+        return self.locked_rig if fixture == "locked" else self.rig_name
+
+    def fixture_rig_opt(self, fixture: str) -> str:
+        rig = self.fixture_rig(fixture)
+        return "" if rig == "baseline" else f" --rig {shlex.quote(rig)}"
+
+    def cmd_margins(self, fixture: str = "free") -> str:
+        sub, opts = ("margins-locked", " --fixture locked") if fixture == "locked" else ("margins", "")
+        return (f"elisa-twin analyze margins{self.fixture_rig_opt(fixture)}{opts}{' --no-check' if self.quick else ''} "
+                f"--out {self.d(sub)}")
 
     def cl_args(self, fixture: str):
         amps = QUICK_AMPLITUDES if self.quick else FULL_AMPLITUDES
@@ -220,7 +235,7 @@ class _Reproduction:
         opts += f" --amplitudes {','.join(f'{a / 1e3:g}' for a in amps)}kN --mean {mean / 1e3:g}kN"
         if freqs:
             opts += f" --freqs {','.join(f'{f:g}' for f in freqs)} --quick"
-        return f"elisa-twin analyze closed-loop{self.rig_opt}{opts} --out {self.d(sub)}"
+        return f"elisa-twin analyze closed-loop{self.fixture_rig_opt(fixture)}{opts} --out {self.d(sub)}"
 
     def cmd_gear(self) -> str:
         return f"elisa-twin analyze gear-response{self.rig_opt} --out {self.d('gear-response')}"
@@ -284,21 +299,23 @@ class _Reproduction:
         plt.close(fig)
         self.figures.append(name)
 
-    def r1(self):
+    def r1(self, fixture: str):
         from .. import api
-        a = api.margins(self.rig_name, check=not self.quick, out=self.out / "margins", workers=self.workers)
-        self.figure("margins", a.plot())
-        self.rows += P.rows_r1(a.doc, self.cmd_margins(), quick=self.quick)
+        key = "margins-locked" if fixture == "locked" else "margins"
+        rig = self.fixture_rig(fixture)
+        a = api.margins(rig, fixture=fixture, check=not self.quick, out=self.out / key, workers=self.workers)
+        self.figure(key, a.plot())
+        self.rows += P.rows_r1(a.doc, self.cmd_margins(fixture), quick=self.quick, rig=rig)
         return a.doc
 
     def r2(self, fixture: str):
         from .. import api
         amps, mean, freqs = self.cl_args(fixture)
         sub = "closed-loop-locked" if fixture == "locked" else "closed-loop"
-        a = api.closed_loop(self.rig_name, amplitudes=amps, mean=mean, freqs=freqs, fixture=fixture, quick=self.quick,
+        a = api.closed_loop(self.fixture_rig(fixture), amplitudes=amps, mean=mean, freqs=freqs, fixture=fixture, quick=self.quick,
                             out=self.out / sub, workers=self.workers, progress=False)
         self.figure(sub, a.plot())
-        self.rows += P.rows_r2(a.doc, self.cmd_closed_loop(fixture), quick=self.quick)
+        self.rows += P.rows_r2(a.doc, self.cmd_closed_loop(fixture), quick=self.quick, rig=self.fixture_rig(fixture))
         return a.doc
 
     def r3(self):
@@ -385,9 +402,12 @@ class _Reproduction:
                       f"{self.workers} workers" + (f", {len(jobs)} scenario run(s) on a background process)"
                                                    if runs.pool else ")"))
         try:
-            self.docs["margins"] = self.step("R1 analyze margins", self.r1, P.R1_TEMPLATE, self.cmd_margins())
+            for fixture, key in (("free", "margins"), ("locked", "margins-locked")):
+                label = P.r1_label(fixture, self.fixture_rig(fixture))
+                self.docs[key] = self.step(f"R1 analyze margins ({label})", lambda fx=fixture: self.r1(fx),
+                                           P.r1_template(label), self.cmd_margins(fixture))
             for fixture, key in (("free", "closed-loop"), ("locked", "closed-loop-locked")):
-                label = P.r2_label(fixture, 0.0 if fixture == "locked" else LEG_MEAN)
+                label = P.r2_label(fixture, 0.0 if fixture == "locked" else LEG_MEAN, self.fixture_rig(fixture))
                 self.docs[key] = self.step(f"R2 analyze closed-loop ({label})", lambda fx=fixture: self.r2(fx),
                                            P.r2_template(label), self.cmd_closed_loop(fixture))
             self.docs["gear-response"] = self.step("R3 analyze gear-response", self.r3, P.R3_TEMPLATE, self.cmd_gear())

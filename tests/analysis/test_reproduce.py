@@ -182,14 +182,22 @@ def test_quick_reproduction_writes_the_report(tmp_path, capsys):
     assert all(r["status"] != "not run" for r in rows if r["id"] == "R4" and not r["what"].startswith("time-domain"))
     assert [r["status"] for r in rows if r["what"].startswith("time-domain")] == ["not run"]
     assert all(s["ok"] or s.get("skipped") for s in doc["steps"]), doc["steps"]
-    for name in ("fig10_open_loop.png", "fig11_closed_loop.png", "fig11_closed_loop_locked.png",
+    for name in ("fig10_open_loop.png", "fig10_open_loop_locked.png", "fig11_closed_loop.png", "fig11_closed_loop_locked.png",
                  "fig12_gear_response.png", "fig12-13_capability.png", "fig14-15_landing.png"):
         assert name in doc["figures"] and (out / name).stat().st_size > 10_000, name
-    for sub in ("margins/margins.json", "closed-loop/closed_loop.json", "closed-loop-locked/closed_loop.json",
+    for sub in ("margins/margins.json", "margins-locked/margins.json", "closed-loop/closed_loop.json", "closed-loop-locked/closed_loop.json",
                 "gear-response/gear_response.json", "capability/capability.json", "runs/landing-dry-55/summary.json",
                 "capability/runway-10m.csv"):
         assert (out / sub).is_file(), sub
     assert sum(line.startswith("| R") for line in table.splitlines()) == 7
+    # the locked-fixture rows say which rig ran them (paper-eq1: eq. (1) alone, tuned on the blocked load)
+    locked = [r for r in rows if r["id"] in ("R1", "R2") and "locked fixture" in r["what"]]
+    assert len(locked) >= 5 and all("rig paper-eq1" in r["what"] and "--rig paper-eq1" in r["command"] for r in locked)
+    # and reproduce the paper's Figs. 10-11 figures there: GM, PM and the ±5 kN bandwidth within the issue's bounds
+    # (the fall below 1 Hz at ±50 kN needs the flow of a soft load: not on a blocked one)
+    status = {r["what"].split(" (")[0].split(",")[0]: r["status"] for r in locked if r["status"] != "not run"}
+    assert status["gain margin"] == status["phase margin"] == status["-3 dB bandwidth at ±5 kN"] == "pass", status
+    assert status["largest closed-loop peak"] == "pass", status
     # the rows' statuses follow from their values and bounds
     for r in rows:
         if r["status"] in ("pass", "fail") and r["bounds"]:
