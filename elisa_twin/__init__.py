@@ -13,6 +13,8 @@ import sys as _sys
 import types as _types
 from importlib import metadata as _metadata
 
+import actuators as _actuators      # noqa: F401 - first: it points numba's cache at the sources (numba_cache.py)
+
 from .api import (Analysis, Run, Sweep, capability, closed_loop, gear_response, load_rig, load_scenario, margins,
                   plot_signals, run, sweep)
 

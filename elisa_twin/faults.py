@@ -30,11 +30,16 @@ Models (x the true value, y what the RT computer reads, t0 the onset):
                         and ram held at their positions, speeds 0, restored every base step; its clamp share
                         stays at its value at t0 whatever the command (the anti-skid cannot release it), its
                         motor current rises as its force loop pushes against the jam
+    ema_phase_open      one phase (`phase` a, b or c; default a) of EMA i's motor opens at t0 (a broken
+                        winding lead or connector): i_phase = 0, the two others in series; the torque
+                        T = sqrt(3) p lambda_m cos(theta_el) i_b (phase a open) ripples at twice the
+                        electrical frequency and vanishes at two rotor angles per electrical turn
+                        (actuators/ema/bldc_motor.py); the field-oriented current loop goes on unaware
     drum_motor_trip     drum drive torque 0
     rt_overrun          the valve command one more controller period late (a missed RT deadline)
 
 `fault_active` (signal) counts the active faults; each onset is an event `fault_<kind>` in the summary.
-The HLA faults act on the electro-hydraulic HLA, ema_unpowered and ema_jammed on the E-brake: with the ideal models
+The HLA faults act on the electro-hydraulic HLA, the ema_* faults on the E-brake: with the ideal models
 (characterization options) they are refused when the twin is built (`check_models`).
 """
 
@@ -50,11 +55,11 @@ from .schema import Model, Q
 
 KINDS = ("load_cell_bias", "load_cell_drift", "load_cell_stuck", "load_cell_noise", "load_cell_dropout",
          "lvdt_stuck", "valve_null_bias", "valve_coil_open", "valve_spool_jam", "supply_loss",
-         "bypass_clogged", "ema_unpowered", "ema_jammed", "drum_motor_trip", "rt_overrun")
+         "bypass_clogged", "ema_unpowered", "ema_jammed", "ema_phase_open", "drum_motor_trip", "rt_overrun")
 #: the parameter each kind needs (None: none)
 NEEDS = {"load_cell_bias": "bias", "load_cell_drift": "rate", "load_cell_noise": "std",
          "valve_null_bias": "offset", "supply_loss": "time_constant", "ema_unpowered": "ema",
-         "ema_jammed": "ema"}
+         "ema_jammed": "ema", "ema_phase_open": "ema"}
 
 
 class Fault(Model):
@@ -68,7 +73,8 @@ class Fault(Model):
     seed: int = 0                             # load_cell_noise
     offset: Q("", ge=-1, le=1) | None = None  # valve_null_bias; valve_coil_open's fail-safe (default -0.05)
     time_constant: Q("s", gt=0) | None = None  # supply_loss
-    ema: int | None = None                    # ema_unpowered, ema_jammed: 1..4
+    ema: int | None = None                    # ema_unpowered, ema_jammed, ema_phase_open: 1..4
+    phase: Literal["a", "b", "c"] = "a"       # ema_phase_open: the open phase
 
     @model_validator(mode="after")
     def _complete(self):
@@ -84,7 +90,7 @@ class Fault(Model):
 
 #: the kinds that need the electro-hydraulic HLA / the E-brake
 HLA_KINDS = {k for k in KINDS if k.startswith(("load_cell", "lvdt", "valve", "bypass", "supply", "rt_"))}
-EBRAKE_KINDS = {"ema_unpowered", "ema_jammed"}
+EBRAKE_KINDS = {"ema_unpowered", "ema_jammed", "ema_phase_open"}
 
 
 def check_models(faults: list[Fault], hla_model: str, brake_model: str) -> None:
@@ -173,6 +179,10 @@ class FaultSet:
     def jammed_emas(self) -> list[int]:
         """The EMAs (0-based) whose drive train is seized."""
         return [f.ema - 1 for _, f in self._active("ema_jammed")]
+
+    def open_phases(self) -> list[tuple[int, int]]:
+        """(EMA 0-based, phase 0-2) of each open motor phase."""
+        return [(f.ema - 1, "abc".index(f.phase)) for _, f in self._active("ema_phase_open")]
 
     def ema_commands(self, f_cmds: np.ndarray) -> np.ndarray:
         for _, f in self._active("ema_unpowered"):

@@ -372,6 +372,9 @@ class Twin:
                     if faults.active("ema_jammed"):
                         for i in faults.jammed_emas():
                             brake.jam(i)
+                    if faults.active("ema_phase_open"):
+                        for i, phase in faults.open_phases():
+                            brake.open_phase(i, phase)
                     if faults.active("drum_motor_trip"):
                         motor_torque = 0.0
             ctrl[i_hla] = hla.step(dt, meas)

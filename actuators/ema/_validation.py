@@ -3,8 +3,8 @@
 `check_fields(obj, ...)` walks the fields of a frozen dataclass of SI floats, converts each to a
 Python float and raises ``ValueError("<Class>.<field> must be ...")`` naming the field when a value
 is not a real number, not finite, or out of its range. Every field is strictly positive unless it
-is listed as ``nonneg`` (>= 0), ``unit`` (0 < v <= 1), ``flag`` (0 or 1) or ``integer`` (whole
-number >= 1).
+is listed as ``nonneg`` (>= 0), ``unit`` (0 < v <= 1), ``flag`` (0 or 1), ``integer`` (whole
+number >= 1) or in ``choices`` (name -> the allowed values).
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ from dataclasses import fields
 import numpy as np
 
 
-def check_fields(obj, *, nonneg=(), unit=(), flag=(), integer=()) -> None:
+def check_fields(obj, *, nonneg=(), unit=(), flag=(), integer=(), choices=None) -> None:
+    choices = choices or {}
     cls = type(obj).__name__
     for f in fields(obj):
         name = f.name
@@ -26,7 +27,10 @@ def check_fields(obj, *, nonneg=(), unit=(), flag=(), integer=()) -> None:
         v = float(v)
         if not math.isfinite(v):
             raise ValueError(f"{cls}.{name} must be finite, got {v!r}")
-        if name in nonneg:
+        if name in choices:
+            if v not in choices[name]:
+                raise ValueError(f"{cls}.{name} must be one of {', '.join(f'{c:g}' for c in choices[name])}, got {v!r}")
+        elif name in nonneg:
             if v < 0.0:
                 raise ValueError(f"{cls}.{name} must be >= 0, got {v!r}")
         elif name in unit:

@@ -15,6 +15,16 @@ Electrical, eq. 11 (star connection, isolated star point n, phases a, b, c):
     i_a + i_b + i_c = 0; on such zero-sum vectors L acts as L_eq = L_ls + L_s + M times the
     identity, so the star-point voltage is v_n = mean(v - R i - e) and
     di/dt = (v - v_n - R i - e) / L_eq  (exact for the circulant L, not an approximation).
+
+    Open phase (fault, `open_phase` j = 0, 1, 2 for a, b, c: a broken winding lead or connector, or an
+    inverter leg that no longer conducts): i_j = 0 and di_j/dt = 0, the terminal j floats, and the other two
+    phases form one series loop, i_k = -i_l. KVL around it gives the same law over the conducting phases
+    only: v_n = mean over k != j of (v_k - R i_k - e_k), di_k/dt = (v_k - v_n - R i_k - e_k) / L_eq (the
+    currents still sum to zero, so L still acts as L_eq). The torque below then loses the open phase's
+    term: with a open, T_em = sqrt(3) p lambda_m cos(theta_el) i_b, which vanishes twice per electrical
+    revolution whatever the current (the torque ripple and the dead spots of a two-phase-running PMSM;
+    Bianchi & Bolognani, "Fault-tolerant PM machines", IEEE IAS 2004; Welchko et al., IEEE Trans. Ind.
+    Appl. 40(4), 2004, for the phase-open fault of a star-connected drive).
     M is entered as a magnitude (>= 0) and enters the matrix as -M (ideal 120 deg windings give
     M = L_s/2). The paper writes L(T_w); winding inductance does not depend on the copper
     temperature in any measurable way, so L is constant here (only R carries T_w).
@@ -58,7 +68,7 @@ from ._validation import check_fields
 
 __all__ = [
     "MOT_POLE_PAIRS", "MOT_LAMBDA_M", "MOT_R_20", "MOT_T_REF", "MOT_ALPHA_CU", "MOT_L_S", "MOT_M",
-    "MOT_L_LEAK", "MOT_I_M", "MOT_C_VISC", "MOT_K_M", "MOT_C_M", "MOT_C_TH", "MOT_R_TH", "MOT_T_AMB",
+    "MOT_L_LEAK", "MOT_I_M", "MOT_C_VISC", "MOT_K_M", "MOT_C_M", "MOT_C_TH", "MOT_R_TH", "MOT_T_AMB", "MOT_OPEN_PHASE",
     "MOT_N_PARAMS", "BldcMotorParams", "resistance", "effective_inductance", "torque_constant",
     "flux_linkage", "back_emf", "park", "inv_park", "electromagnetic_torque", "current_derivatives",
     "winding_temperature_rate", "rotor_acceleration", "inductance_matrix", "electrical_derivatives",
@@ -79,7 +89,8 @@ MOT_C_M = 11
 MOT_C_TH = 12
 MOT_R_TH = 13
 MOT_T_AMB = 14
-MOT_N_PARAMS = 15
+MOT_OPEN_PHASE = 15     # -1 healthy; 0, 1, 2: phase a, b, c open (fault)
+MOT_N_PARAMS = 16
 
 _TWO_PI_3 = 2.0 * math.pi / 3.0
 
@@ -94,7 +105,8 @@ class BldcMotorParams:
     inductance [H] (>= 0); i_m rotor inertia [kg m^2]; c_visc rotor viscous friction [N m s/rad]
     (>= 0); k_m shaft torsional stiffness to the gear shaft [N m/rad]; c_m its damping
     [N m s/rad] (>= 0); c_th winding heat capacity [J/K]; r_th winding-to-ambient thermal
-    resistance [K/W]; t_amb ambient temperature [K].
+    resistance [K/W]; t_amb ambient temperature [K]; open_phase -1 (healthy) or 0, 1, 2: phase a, b, c
+    open (a fault: the module docstring).
     """
 
     pole_pairs: float
@@ -112,9 +124,11 @@ class BldcMotorParams:
     c_th: float
     r_th: float
     t_amb: float
+    open_phase: float = -1.0
 
     def __post_init__(self) -> None:
-        check_fields(self, nonneg=("m_mutual", "l_leak", "c_visc", "c_m"), integer=("pole_pairs",))
+        check_fields(self, nonneg=("m_mutual", "l_leak", "c_visc", "c_m"), integer=("pole_pairs",),
+                     choices={"open_phase": (-1.0, 0.0, 1.0, 2.0)})
 
     @classmethod
     def baseline(cls) -> "BldcMotorParams":
@@ -155,6 +169,7 @@ class BldcMotorParams:
         p[MOT_C_TH] = self.c_th
         p[MOT_R_TH] = self.r_th
         p[MOT_T_AMB] = self.t_amb
+        p[MOT_OPEN_PHASE] = self.open_phase
         return p
 
     @property
@@ -256,11 +271,30 @@ def current_derivatives(v_a, v_b, v_c, i_a, i_b, i_c, theta_el, omega_el, t_w, p
     u_a = v_a - r * i_a - k * math.sin(theta_el)
     u_b = v_b - r * i_b - k * math.sin(theta_el - _TWO_PI_3)
     u_c = v_c - r * i_c - k * math.sin(theta_el + _TWO_PI_3)
-    v_n = (u_a + u_b + u_c) / 3.0
+    return _star_point_derivatives(u_a, u_b, u_c, p, out)
+
+
+@njit(cache=True)
+def _star_point_derivatives(u_a, u_b, u_c, p, out):
+    """di_abc/dt into out[0:3] from the phase voltages u_k = v_k - R i_k - e_k; returns v_n [V]. The star
+    point is the mean of the conducting phases' u_k: all three, or two with an open phase (its di/dt 0)."""
     inv_l = 1.0 / effective_inductance(p)
-    out[0] = (u_a - v_n) * inv_l
-    out[1] = (u_b - v_n) * inv_l
-    out[2] = (u_c - v_n) * inv_l
+    j = p[MOT_OPEN_PHASE]
+    if j < 0.0:
+        v_n = (u_a + u_b + u_c) / 3.0
+        out[0] = (u_a - v_n) * inv_l
+        out[1] = (u_b - v_n) * inv_l
+        out[2] = (u_c - v_n) * inv_l
+        return v_n
+    if j == 0.0:
+        v_n = 0.5 * (u_b + u_c)
+    elif j == 1.0:
+        v_n = 0.5 * (u_a + u_c)
+    else:
+        v_n = 0.5 * (u_a + u_b)
+    out[0] = 0.0 if j == 0.0 else (u_a - v_n) * inv_l
+    out[1] = 0.0 if j == 1.0 else (u_b - v_n) * inv_l
+    out[2] = 0.0 if j == 2.0 else (u_c - v_n) * inv_l
     return v_n
 
 
@@ -277,11 +311,7 @@ def electrical_derivatives(v_a, v_b, v_c, i_a, i_b, i_c, theta_el, omega_el, t_w
     u_a = v_a - r * i_a - k * s0
     u_b = v_b - r * i_b - k * s1
     u_c = v_c - r * i_c - k * s2
-    v_n = (u_a + u_b + u_c) / 3.0
-    inv_l = 1.0 / effective_inductance(p)
-    out[0] = (u_a - v_n) * inv_l
-    out[1] = (u_b - v_n) * inv_l
-    out[2] = (u_c - v_n) * inv_l
+    _star_point_derivatives(u_a, u_b, u_c, p, out)
     t_em = -p[MOT_POLE_PAIRS] * lam * (s0 * i_a + s1 * i_b + s2 * i_c)
     p_cu = r * (i_a * i_a + i_b * i_b + i_c * i_c)
     dtw = (p_cu - (t_w - p[MOT_T_AMB]) / p[MOT_R_TH]) / p[MOT_C_TH]

@@ -22,8 +22,9 @@ from dataclasses import replace
 import numpy as np
 
 from actuators.ema import BRK_N_OUT, BRK_O_FN, BRK_O_FORCE, BRK_O_IQ, BRK_O_SPEED, BrakeParams, EBrake
+from actuators.ema.bldc_motor import MOT_OPEN_PHASE
 from actuators.ema.brake_stack import brake_torque_hold
-from actuators.ema.ema import EMA_S_TH_M, EMA_S_TICK, EMA_S_V_RS
+from actuators.ema.ema import EMA_OFF_MOT, EMA_S_IA, EMA_S_TH_M, EMA_S_TICK, EMA_S_V_RS
 
 from ..params import Rig
 
@@ -53,6 +54,7 @@ class ElectromechanicalBrake:
         self.reset()
 
     def reset(self) -> None:
+        self.brake.p_ema[:, EMA_OFF_MOT + MOT_OPEN_PHASE] = -1.0      # healthy windings (faults.py: ema_phase_open)
         self.ema_states, self.stack_state = self.brake.initial_state()
         self.f_cmds = self.brake.force_commands(0.0)
         self.clamp_cmd = 0.0
@@ -68,6 +70,20 @@ class ElectromechanicalBrake:
             frozen = self.ema_states[i, EMA_S_TH_M:EMA_S_V_RS + 1].copy()
             frozen[1::2] = 0.0
             self._jammed[i] = frozen
+
+    def open_phase(self, i: int, phase: int) -> None:
+        """Phase `phase` (0, 1, 2 = a, b, c) of EMA i's motor opens now (faults.py ema_phase_open; the
+        two-phase circuit is in actuators/ema/bldc_motor.py). Its current is interrupted at once (the
+        opening arc's energy, L_eq i^2 / 2 ~ 0.1 J at 8 A, is not modelled); the two remaining currents
+        keep their difference, i_k' = -i_l' = (i_k - i_l) / 2, the sum-zero pair closest to their values."""
+        p = self.brake.p_ema[i]
+        if p[EMA_OFF_MOT + MOT_OPEN_PHASE] >= 0.0:
+            return
+        p[EMA_OFF_MOT + MOT_OPEN_PHASE] = float(phase)
+        cur = self.ema_states[i, EMA_S_IA:EMA_S_IA + 3]
+        k, l_ = [c for c in range(3) if c != phase]
+        half = 0.5 * (cur[k] - cur[l_])
+        cur[phase], cur[k], cur[l_] = 0.0, half, -half
 
     def _hold_jammed(self) -> None:
         for i, frozen in self._jammed.items():

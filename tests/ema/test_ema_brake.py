@@ -244,3 +244,26 @@ def test_substep_count_converges_within_the_stated_tolerance():
     for n_sub in (2, 10, 20):
         d = clamp(n_sub) - ref
         assert np.max(np.abs(d)) <= 25.0 and np.sqrt(np.mean(d ** 2)) <= 2.0, n_sub
+
+
+def test_an_ema_with_an_open_phase_parks_at_a_dead_spot_and_loses_its_share():
+    """Phase a of EMA 3 open before the brake is applied (the elisa_twin fault ema_phase_open), clamp command
+    ramped to the landing's 21.4 kN in 0.5 s: the three healthy EMAs reach their 5357 N share (within 1 %);
+    the faulted one touches the disks, is pushed back by the stack through its back-drivable screw, and
+    comes to rest where its two-phase torque sqrt(3) p lambda_m cos(theta_el) i_b vanishes (|cos| < 0.1,
+    measured 0.05), its force < 5 % of the share (measured 0) while its phase-a current stays exactly 0."""
+    from actuators.ema import bldc_motor as bm
+    from actuators.ema.ema import EMA_OFF_MOT, EMA_S_IA, EMA_S_TH_M
+    brake = EBrake()
+    ema_states, stack_state = brake.initial_state()
+    brake.p_ema[2, EMA_OFF_MOT + bm.MOT_OPEN_PHASE] = 0.0
+    out = np.zeros(BRK_N_OUT)
+    share = 5357.0
+    for k in range(15000):                                           # 1.5 s of 0.1 ms steps
+        brake.step(ema_states, stack_state, brake.force_commands(4 * share * min(1.0, k / 5000)), 1e-4, 2, out)
+        assert ema_states[2, EMA_S_IA] == 0.0
+    forces = out[BRK_O_FORCE:BRK_O_FORCE + N_EMA]
+    assert all(f == pytest.approx(share, rel=0.01) for f in forces[[0, 1, 3]])
+    assert forces[2] < 0.05 * share
+    theta_el = bm.BldcMotorParams.baseline().pole_pairs * ema_states[2, EMA_S_TH_M]
+    assert abs(np.cos(theta_el)) < 0.1

@@ -105,3 +105,41 @@ def test_back_emf_is_flux_derivative():
     bm.flux_linkage(th + w * dt, MOTOR.lambda_m, f2)
     bm.back_emf(th, w, MOTOR.lambda_m, e)
     assert e == pytest.approx((f2 - f1) / (2 * dt), rel=1e-6)
+
+
+@pytest.mark.parametrize("open_phase", [0, 1, 2])
+@given(theta=hst.floats(-10.0, 10.0), omega=hst.floats(-900.0, 900.0), i=hst.floats(-8.0, 8.0),
+       v=hst.lists(hst.floats(-135.0, 135.0), min_size=3, max_size=3))
+@settings(max_examples=40, deadline=None)
+def test_open_phase_is_one_series_loop_of_the_other_two(open_phase, theta, omega, i, v):
+    """Phase j open: di_j/dt = 0, the two others carry one loop current (di_k = -di_l to the last bits) that obeys KVL
+    around the loop, v_k - v_l = R (i_k - i_l) + 2 L_eq di_k/dt + e_k - e_l (to 1e-9 relative), and the
+    torque of eq. 12 is that loop's: with a open T = sqrt(3) p lambda_m cos(theta_el) i_b (and cyclically)."""
+    pm = bm.BldcMotorParams(**{**MOTOR.__dict__, "open_phase": float(open_phase)}).as_array()
+    k, l_ = [c for c in range(3) if c != open_phase]
+    cur = np.zeros(3)
+    cur[k], cur[l_] = i, -i
+    t_w = 330.0
+    out = np.zeros(3)
+    t_em, _ = bm.electrical_derivatives(v[0], v[1], v[2], cur[0], cur[1], cur[2], theta, omega, t_w, pm, out)
+    assert out[open_phase] == 0.0 and out[k] == pytest.approx(-out[l_], rel=1e-12, abs=1e-9)
+    e = np.zeros(3)
+    bm.back_emf(theta, omega, MOTOR.lambda_m, e)
+    r, l_eq = MOTOR.resistance(t_w), MOTOR.l_eq
+    lhs = v[k] - v[l_]
+    rhs = r * (cur[k] - cur[l_]) + 2.0 * l_eq * out[k] + e[k] - e[l_]
+    assert lhs == pytest.approx(rhs, rel=1e-9, abs=1e-9 * (abs(lhs) + 135.0))
+    # torque: the open phase's term is gone; phase a open, i_b = i: T = sqrt(3) p lambda_m cos(theta) i
+    shift = 2.0 * math.pi / 3.0 * open_phase           # the same law, rotated to the open phase
+    sign = 1.0 if k == (open_phase + 1) % 3 else -1.0
+    expected = sign * math.sqrt(3.0) * MOTOR.pole_pairs * MOTOR.lambda_m * math.cos(theta - shift) * i
+    assert t_em == pytest.approx(expected, rel=1e-9, abs=1e-12)
+
+
+def test_a_healthy_motor_is_unchanged_by_the_open_phase_law():
+    """open_phase = -1 (healthy): the star point is the mean of the three phases, as eq. 11 writes it."""
+    out = np.zeros(3)
+    v_n = bm.current_derivatives(100.0, -20.0, 5.0, 1.0, 2.0, -3.0, 0.3, 400.0, 320.0, PM, out)
+    assert out.sum() == pytest.approx(0.0, abs=1e-9) and v_n != 0.0
+    with pytest.raises(ValueError, match="open_phase must be one of -1, 0, 1, 2"):
+        bm.BldcMotorParams(**{**MOTOR.__dict__, "open_phase": 3.0})

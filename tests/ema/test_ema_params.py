@@ -23,6 +23,8 @@ CASES = [(cls, f.name) for cls in RECORDS for f in fields(cls)]
 def test_bad_value_refused_naming_the_field(cls, name, bad):
     """Negative, NaN and inf values raise ValueError with '<Class>.<field>' in the message."""
     base = cls.baseline()
+    if (cls, name, bad) == (BldcMotorParams, "open_phase", -1.0):
+        bad = -2.0                      # -1 is the healthy motor; its choices are -1, 0, 1, 2
     with pytest.raises(ValueError, match=rf"{cls.__name__}\.{name}\b"):
         replace(base, **{name: bad})
 

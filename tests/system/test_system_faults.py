@@ -23,10 +23,15 @@ def sine_healthy():
     return et.run("sine-5kN-2Hz", progress=False)
 
 
+@pytest.fixture(scope="module")
+def landing_healthy():
+    return et.run("landing-dry-55", progress=False)
+
+
 @pytest.mark.slow
-def test_one_ema_unpowered_brakes_with_three_quarters_and_stops_later():
+def test_one_ema_unpowered_brakes_with_three_quarters_and_stops_later(landing_healthy):
     """Measured: clamp 22.2 -> 16.5 kN, torque 3.10 -> 2.32 kN m, stop 12.5 -> 16.2 s (346 -> 447 m)."""
-    healthy, faulty = et.run("landing-dry-55", progress=False), et.run("fault-ema-unpowered", progress=False)
+    healthy, faulty = landing_healthy, et.run("fault-ema-unpowered", progress=False)
     onset = faulty.events["fault_ema_unpowered"]
     assert onset == pytest.approx(faulty.events["braking"], abs=1e-3)
     assert np.max(_win(faulty, "ema2_force", onset + 0.01, 1e9)) == 0.0
@@ -34,6 +39,22 @@ def test_one_ema_unpowered_brakes_with_three_quarters_and_stops_later():
     ratio = faulty.summary["stopping_time_s"] / healthy.summary["stopping_time_s"]
     assert ratio == pytest.approx(4 / 3, abs=0.06)           # a 3/4 torque on the same inertia
     assert faulty.summary["reached_standstill"]
+
+
+@pytest.mark.slow
+def test_an_open_motor_phase_before_braking_leaves_that_ema_without_force(landing_healthy):
+    """Phase a of EMA 3 opens 0.5 s after touchdown: on two phases its rotor parks at a dead spot of the
+    torque (actuators/ema: test_an_ema_with_an_open_phase_parks_at_a_dead_spot...) and it brakes with no
+    force (measured 0 N against the others' 5357 N), so the brake has 3/4 of its clamp and the stop
+    lengthens as with one EMA unpowered (measured 12.47 -> 16.20 s, 346 -> 447 m)."""
+    healthy, f = landing_healthy, et.run("fault-ema-phase-open", progress=False)
+    assert f.events["fault_ema_phase_open"] == pytest.approx(f.events["touchdown"] + 0.5, abs=2e-3)
+    t_b = f.events["braking"] + 1.0
+    others = [np.mean(_win(f, f"ema{i}_force", t_b, f.events["standstill"])) for i in (1, 2, 4)]
+    assert np.mean(_win(f, "ema3_force", t_b, f.events["standstill"])) < 0.05 * min(others)
+    assert all(o == pytest.approx(others[0], rel=1e-3) for o in others)
+    ratio = f.summary["stopping_time_s"] / healthy.summary["stopping_time_s"]
+    assert ratio == pytest.approx(4 / 3, abs=0.06) and f.summary["reached_standstill"]
 
 
 def test_a_jammed_ema_keeps_its_clamp_when_the_brake_opens():
