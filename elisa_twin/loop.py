@@ -142,11 +142,26 @@ class Progress:
             sys.stderr.flush()
 
 
-class Twin:
-    """One rig and one scenario, built and checked; `run()` simulates and returns the signals."""
+#: `Twin(inner_loop=...)`: "auto" the compiled loop where it can run (else Python), "compiled" the same
+#: but an error where it cannot, "python" the reference loop of this module
+INNER_LOOPS = ("auto", "compiled", "python")
 
-    def __init__(self, rig: Rig, scenario: Scenario):
+
+class Twin:
+    """One rig and one scenario, built and checked; `run()` simulates and returns the signals.
+
+    `inner_loop` chooses how the base steps between two controller ticks run: in compiled code
+    (compiled_loop.py: plant kernel, HLA sensors and hydraulics, E-brake, recording around MuJoCo's C
+    step, Python once per controller period) or in the Python loop below (the reference: both give
+    the same signals bit for bit). "auto" takes the compiled loop unless a load actuator or brake is not
+    one of the four classes it knows (`compiled_loop_unsupported`), then the Python loop."""
+
+    def __init__(self, rig: Rig, scenario: Scenario, inner_loop: str = "auto"):
+        if inner_loop not in INNER_LOOPS:
+            raise ValueError(f"inner_loop must be one of {', '.join(INNER_LOOPS)}, got {inner_loop!r}")
         self.rig, self.scenario = rig, scenario
+        self.inner_loop = inner_loop
+        self.last_inner_loop: str | None = None     # which loop the last run used
         self.model = build_model(rig)
         self.data = mujoco.MjData(self.model)
         self.adapter = RigAdapter.resolve(self.model)
@@ -182,6 +197,23 @@ class Twin:
         self.sequencer.period = rig.simulation.controller_period
         gen_signals = {} if self.generator is None else {k: v for k, v in GENERATOR_SIGNALS.items() if k not in SIGNALS}
         self.signal_units = {**SIGNALS, **self.hla.SIGNALS, **self.brake.SIGNALS, **gen_signals}
+
+    def compiled_loop_unsupported(self) -> str | None:
+        """Why the compiled inner loop cannot run this twin (None: it can)."""
+        from .actuation import ElectroHydraulicHla, ElectromechanicalBrake, IdealBrake, IdealHla
+        if type(self.hla) not in (ElectroHydraulicHla, IdealHla):
+            return f"load actuator {type(self.hla).__name__} is not one the compiled loop knows"
+        if type(self.brake) not in (ElectromechanicalBrake, IdealBrake):
+            return f"brake {type(self.brake).__name__} is not one the compiled loop knows"
+        return None
+
+    def uses_compiled_loop(self) -> bool:
+        if self.inner_loop == "python":
+            return False
+        why = self.compiled_loop_unsupported()
+        if why is not None and self.inner_loop == "compiled":
+            raise ValueError(f"inner_loop='compiled': {why}")
+        return why is None
 
     @staticmethod
     def _aircraft_model(rig: Rig, scenario: Scenario):
@@ -248,6 +280,159 @@ class Twin:
         q_cyl = (force - rig.hla.cylinder_mass * g) / rig.hla.cylinder_attachment_stiffness
         return {"platform_slide": q_pl, "leg_mount": -hanging / rig.leg.mount_stiffness, "shock_stroke": 0.0,
                 "rod_slide": q_rod, "cylinder_mount": q_cyl}
+
+    def _run_compiled(self, n_steps, meas, out, rig_p, rows, pos, quat, pose_t, body_ids, c_hla, c_brake, c_gen,
+                      gen_names, emit, bar, sent_rows, block_rows) -> tuple[int, int, int]:
+        """`run`'s base steps in compiled_loop.run_block, Python only for the controller tick (the same
+        calls as the Python loop's, in its order); returns (k, rows recorded, pose rows recorded)."""
+        from . import compiled_loop as C
+        from .actuation import ElectroHydraulicHla, ElectromechanicalBrake
+        sc, m, d, a, dt = self.scenario, self.model, self.data, self.adapter, self.dt
+        hla, brake, drive, seq, antiskid = self.hla, self.brake, self.drive, self.sequencer, self.antiskid
+        faults, prot, gen, cmd = self.faults, self.protections, self.generator, self.sequencer.out
+        ehla = type(hla) is ElectroHydraulicHla
+        ebrake = type(brake) is ElectromechanicalBrake
+        n_hla, n_brake = len(hla.SIGNALS), len(brake.SIGNALS)
+
+        ints = np.zeros(C.IN_N, dtype=np.int64)
+        ints[C.IN_N_STEPS], ints[C.IN_N_CTRL], ints[C.IN_N_REC], ints[C.IN_N_POSE] = n_steps, self.n_ctrl, self.n_rec, self.n_pose
+        ints[C.IN_HLA_KIND] = C.HLA_ELECTROHYDRAULIC if ehla else C.HLA_IDEAL
+        ints[C.IN_HLA_NSUB] = hla.n_sub if ehla else 0
+        ints[C.IN_BRAKE_KIND] = C.BRAKE_ELECTROMECHANICAL if ebrake else C.BRAKE_IDEAL
+        ints[C.IN_BRAKE_NSUB] = brake.n_sub if ebrake else 0
+        ints[C.IN_SLIP_TENDON], ints[C.IN_SLIP_WRAP] = a.tire_slip_tendon, a.tire_slip_wrap
+        ints[C.IN_C_JOINT] = _COL["q_cylinder_mount"]
+        ints[C.IN_FLY_QADR] = a.flywheel_qpos
+        ints[C.IN_C_HLA], ints[C.IN_N_HLA], ints[C.IN_C_BRAKE], ints[C.IN_N_BRAKE] = c_hla, n_hla, c_brake, n_brake
+        io = np.zeros(C.IO_N)
+        io[C.IO_C_W] = self.rig.wheel.bearing_damping
+        if ehla:
+            sensors = (hla.load_cell, hla.lvdt, hla.p1_sensor, hla.p2_sensor)
+            sens_p = C.sensor_matrix(sensors)
+            sens = np.array([[s.y, s.ydot] for s in sensors])
+            hla_state, hla_p, hla_out = hla.state, hla.p, hla.out
+        else:
+            sensors = ()
+            sens_p, sens, hla_state, hla_p, hla_out = (np.zeros((0, 6)), np.zeros((0, 2)), np.zeros(0),
+                                                       np.zeros(0), np.zeros(0))
+            io[C.IO_HLA_FORCE] = hla.force
+            io[C.IO_HLA_DECAY] = -1.0 if hla.tau <= 0 else math.exp(-dt / hla.tau)
+        f_cmds = np.zeros(4)
+        jam = np.zeros(4, dtype=np.int64)
+        jam_frozen = np.zeros((4, 8))
+        if ebrake:
+            ema_states, stack_state, p_ema, p_stack, brk_out = (brake.ema_states, brake.stack_state, brake.brake.p_ema,
+                                                                brake.p_stack, brake.out)
+            io[C.IO_IDLE] = 1.0 if brake._idle else 0.0
+            io[C.IO_I_OVER_DT] = brake.inertia_over_dt
+        else:
+            ema_states, stack_state, p_ema, p_stack, brk_out = (np.zeros((4, 1)), np.zeros(2), np.zeros((4, 1)),
+                                                                np.zeros(1), np.zeros(20))
+            io[C.IO_BRAKE_OMEGA_S] = brake.p.speed_regularization
+        # the record columns held between ticks (the rest are written by the compiled steps)
+        held = [1, 2, 13, 14, 26, 30, 31, 32]
+        if n_hla:
+            held += list(range(c_hla + 4, c_brake))
+        if n_brake:
+            held.append(c_brake + n_brake - 1)
+        held += list(range(c_gen, rows.shape[1]))
+        held_cols = np.array(held, dtype=np.int64)
+        held_vals = np.zeros(len(held))
+        counters = np.zeros(C.CN_N, dtype=np.int64)
+        step_fns = np.array(C.mj_step_addresses(), dtype=np.int64)
+        mj_addr = np.array([m._address, d._address], dtype=np.int64)
+        kernel_args = (step_fns, mj_addr, ints, io, dt, d.qpos, d.qvel, d.ctrl, a.qpos_adr, a.dof_adr, a.ctrl_adr,
+                       m.tendon_damping, m.wrap_prm, rig_p, self.sa_p, self.tire_p, out, sens_p, sens, hla_state,
+                       hla_p, hla_out, ema_states, stack_state, f_cmds, p_ema, p_stack, brk_out, jam, jam_frozen,
+                       rows, held_cols, held_vals, d.xpos, d.xquat, body_ids, pos, quat, pose_t, counters)
+        c_w = self.rig.wheel.bearing_damping
+        pose_every = self.n_pose // self.n_rec
+        motor_torque = 0.0
+        k = C.run_block(True, 0, *kernel_args)
+        while True:
+            row, prow, status = (int(v) for v in counters)
+            if emit is not None:
+                while row - sent_rows() >= block_rows:
+                    upto = sent_rows() + block_rows
+                    emit(upto, -(-upto // pose_every))
+            if row:
+                bar.update(float(rows[row - 1, 0]), PHASE_NAMES[cmd.phase])
+            if k > 0:                                   # the compiled steps' state, where Python reads it
+                for s, (y, yd) in zip(sensors, sens):
+                    s.y, s.ydot = float(y), float(yd)
+                if ehla:
+                    hla.force = float(hla_out[C.OUT_FORCE])
+                else:
+                    hla.force = float(io[C.IO_HLA_FORCE])
+                if ebrake:
+                    brake._idle = io[C.IO_IDLE] != 0.0
+                    brake.torque = float(io[C.IO_BRAKE_TORQUE])
+                else:
+                    brake.torque = float(d.ctrl[a.ctrl_adr[P.A_BRAKE]])
+            if status != C.TICK:
+                break
+            t = k * dt                                   # the controller tick, as in the Python loop
+            meas.wheel_speed = out[P.O_WHEEL_SPEED]
+            meas.wheel_other_torque = out[P.O_FT] * out[P.O_REFF] + out[P.O_WHEEL_RR] - c_w * meas.wheel_speed
+            meas.hla_stroke = out[P.O_HLA_STROKE]
+            meas.hla_stroke_rate = out[P.O_HLA_STROKE_RATE]
+            meas.load_cell_force = out[P.O_LOAD_CELL]
+            meas.t = t
+            meas.force_hla = hla.force
+            meas.platform_z = out[P.O_PLATFORM_Z]
+            meas.platform_v = out[P.O_PLATFORM_V]
+            meas.tire_force = out[P.O_FN]
+            meas.drum_speed = out[P.O_DRUM_SPEED]
+            meas.drum_tip_speed = out[P.O_VDRUM]
+            meas.slip = out[P.O_SLIP]
+            seq.step(t, meas)
+            if faults.faults:
+                faults.update(t, seq.events)
+            hla.control(t, cmd.force_cmd, cmd.z_ref, cmd.z_ref_rate, meas)
+            if prot is not None:
+                f_z, x, p1, p2, p_s = hla.rt_readings(meas)
+                if prot.check(t, f_z, x, p1, p2, p_s, meas.drum_tip_speed):
+                    seq.trip(t, -x)
+                    hla.leave_force_control()
+            brake.control(t, antiskid.step(cmd.brake_cmd, meas.slip, meas.drum_tip_speed), meas)
+            motor_torque = drive.step(t, cmd.drum_target, cmd.drum_engaged, meas)
+            if faults.count:
+                if faults.active("ema_unpowered"):
+                    brake.f_cmds = faults.ema_commands(brake.f_cmds.copy())
+                if faults.active("ema_jammed"):
+                    for i in faults.jammed_emas():
+                        brake.jam(i)
+                if faults.active("drum_motor_trip"):
+                    motor_torque = 0.0
+            # the held commands and record values for the compiled steps up to the next tick
+            io[C.IO_MOTOR] = motor_torque
+            if ehla:
+                io[C.IO_U_VALVE] = hla.u_valve
+            else:
+                io[C.IO_HLA_TARGET] = hla.target
+            if ebrake:
+                io[C.IO_CLAMP_CMD] = brake.clamp_cmd
+                f_cmds[:] = brake.f_cmds
+                if brake._jammed:
+                    io[C.IO_JAMMED] = 1.0
+                    for i, frozen in brake._jammed.items():
+                        jam[i] = 1
+                        jam_frozen[i] = frozen
+            else:
+                io[C.IO_BRAKE_CMD] = brake.cmd
+            vals = [cmd.phase, cmd.force_cmd, cmd.brake_cmd, cmd.z_ref, motor_torque, antiskid.factor, faults.count,
+                    prot.code if prot is not None else 0]
+            if n_hla:
+                vals += hla.signal_values()[4:]
+            if n_brake:
+                vals.append(brake.clamp_cmd)
+            if gen is not None:
+                values = gen.signals()
+                vals += [values[n] for n in gen_names]
+            held_vals[:] = vals
+            io[C.IO_STOP] = 1.0 if sc.end_when_done and (cmd.phase == DONE or seq.halted) else 0.0
+            k = C.run_block(False, k, *kernel_args)
+        return k, row, prow
 
     # ------------------------------------------------------------------------------------------
     def run(self, duration: float | None = None, progress: bool = True, on_block=None,
@@ -336,105 +521,112 @@ class Twin:
             on_block(block, pose_t[sent_pose:upto_pose], poses_block)
             sent, sent_pose = upto, upto_pose
         k = 0
-        while k <= n_steps:
-            t = k * dt
-            mujoco.mj_step1(m, d)
-            P.plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, slip_tendon, slip_wrap,
-                         rig_p, sa_p, tire_p, x_rw, x_rw_dot, out)
-            meas.wheel_speed = out[P.O_WHEEL_SPEED]     # read by the actuators every base step
-            meas.wheel_other_torque = out[P.O_FT] * out[P.O_REFF] + out[P.O_WHEEL_RR] - c_w * meas.wheel_speed
-            meas.hla_stroke = out[P.O_HLA_STROKE]
-            meas.hla_stroke_rate = out[P.O_HLA_STROKE_RATE]
-            meas.load_cell_force = out[P.O_LOAD_CELL]
-            if k % n_ctrl == 0:                          # the rest is sampled by the RT computer
-                meas.t = t
-                meas.force_hla = hla.force
-                meas.platform_z = out[P.O_PLATFORM_Z]
-                meas.platform_v = out[P.O_PLATFORM_V]
-                meas.tire_force = out[P.O_FN]
-                meas.drum_speed = out[P.O_DRUM_SPEED]
-                meas.drum_tip_speed = out[P.O_VDRUM]
-                meas.slip = out[P.O_SLIP]
-                seq.step(t, meas)
-                if faults.faults:
-                    faults.update(t, seq.events)
-                hla.control(t, cmd.force_cmd, cmd.z_ref, cmd.z_ref_rate, meas)
-                if prot is not None:                     # the monitors on this period's readings
-                    f_z, x, p1, p2, p_s = hla.rt_readings(meas)
-                    if prot.check(t, f_z, x, p1, p2, p_s, meas.drum_tip_speed):
-                        seq.trip(t, -x)                  # brake and drum drive now, the HLA from the next period
-                        hla.leave_force_control()
-                brake.control(t, antiskid.step(cmd.brake_cmd, meas.slip, meas.drum_tip_speed), meas)
-                motor_torque = drive.step(t, cmd.drum_target, cmd.drum_engaged, meas)
-                if faults.count:
-                    if faults.active("ema_unpowered"):     # check_models: only with the E-brake
-                        brake.f_cmds = faults.ema_commands(brake.f_cmds.copy())
-                    if faults.active("ema_jammed"):
-                        for i in faults.jammed_emas():
-                            brake.jam(i)
-                    if faults.active("drum_motor_trip"):
-                        motor_torque = 0.0
-            ctrl[i_hla] = hla.step(dt, meas)
-            ctrl[i_brake] = brake.step(dt, meas)
-            ctrl[i_motor] = motor_torque
+        compiled = self.uses_compiled_loop()
+        self.last_inner_loop = "compiled" if compiled else "python"
+        if compiled:
+            k, row, prow = self._run_compiled(
+                n_steps, meas, out, rig_p, rows, pos, quat, pose_t, body_ids, c_hla, c_brake, c_gen,
+                gen_names, emit if on_block is not None else None, bar, lambda: sent, block_rows)
+        else:
+            while k <= n_steps:
+                t = k * dt
+                mujoco.mj_step1(m, d)
+                P.plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, slip_tendon, slip_wrap,
+                             rig_p, sa_p, tire_p, x_rw, x_rw_dot, out)
+                meas.wheel_speed = out[P.O_WHEEL_SPEED]     # read by the actuators every base step
+                meas.wheel_other_torque = out[P.O_FT] * out[P.O_REFF] + out[P.O_WHEEL_RR] - c_w * meas.wheel_speed
+                meas.hla_stroke = out[P.O_HLA_STROKE]
+                meas.hla_stroke_rate = out[P.O_HLA_STROKE_RATE]
+                meas.load_cell_force = out[P.O_LOAD_CELL]
+                if k % n_ctrl == 0:                          # the rest is sampled by the RT computer
+                    meas.t = t
+                    meas.force_hla = hla.force
+                    meas.platform_z = out[P.O_PLATFORM_Z]
+                    meas.platform_v = out[P.O_PLATFORM_V]
+                    meas.tire_force = out[P.O_FN]
+                    meas.drum_speed = out[P.O_DRUM_SPEED]
+                    meas.drum_tip_speed = out[P.O_VDRUM]
+                    meas.slip = out[P.O_SLIP]
+                    seq.step(t, meas)
+                    if faults.faults:
+                        faults.update(t, seq.events)
+                    hla.control(t, cmd.force_cmd, cmd.z_ref, cmd.z_ref_rate, meas)
+                    if prot is not None:                     # the monitors on this period's readings
+                        f_z, x, p1, p2, p_s = hla.rt_readings(meas)
+                        if prot.check(t, f_z, x, p1, p2, p_s, meas.drum_tip_speed):
+                            seq.trip(t, -x)                  # brake and drum drive now, the HLA from the next period
+                            hla.leave_force_control()
+                    brake.control(t, antiskid.step(cmd.brake_cmd, meas.slip, meas.drum_tip_speed), meas)
+                    motor_torque = drive.step(t, cmd.drum_target, cmd.drum_engaged, meas)
+                    if faults.count:
+                        if faults.active("ema_unpowered"):     # check_models: only with the E-brake
+                            brake.f_cmds = faults.ema_commands(brake.f_cmds.copy())
+                        if faults.active("ema_jammed"):
+                            for i in faults.jammed_emas():
+                                brake.jam(i)
+                        if faults.active("drum_motor_trip"):
+                            motor_torque = 0.0
+                ctrl[i_hla] = hla.step(dt, meas)
+                ctrl[i_brake] = brake.step(dt, meas)
+                ctrl[i_motor] = motor_torque
 
-            if k % n_rec == 0:
-                r = rows[row]
-                r[0] = t
-                r[1] = cmd.phase
-                r[2] = cmd.force_cmd
-                r[3] = ctrl[i_hla]
-                r[4] = out[P.O_PLATFORM_Z]
-                r[5] = out[P.O_STROKE]
-                r[6] = out[P.O_FN]
-                r[7] = out[P.O_DRUM_SPEED]
-                r[8] = out[P.O_VDRUM]
-                r[9] = out[P.O_WHEEL_SPEED]
-                r[10] = out[P.O_SLIP]
-                r[11] = out[P.O_MU]
-                r[12] = -ctrl[i_brake]
-                r[13] = cmd.brake_cmd
-                r[14] = cmd.z_ref
-                r[15] = out[P.O_PLATFORM_V]
-                r[16] = out[P.O_HLA_STROKE]
-                r[17] = out[P.O_DELTA]
-                r[18] = out[P.O_FT]
-                r[19] = out[P.O_VWHEEL]
-                r[20] = out[P.O_REFF]
-                r[21] = out[P.O_FSA]
-                r[22] = out[P.O_FGAS]
-                r[23] = out[P.O_FHYD]
-                r[24] = out[P.O_FFRIC]
-                r[25] = out[P.O_STROKE_RATE]
-                r[26] = motor_torque
-                r[27] = out[P.O_WHEEL_RR]
-                r[28] = out[P.O_DRUM_RR]
-                r[29] = out[P.O_LOAD_CELL]
-                r[30] = antiskid.factor
-                r[31] = faults.count
-                r[32] = prot.code if prot is not None else 0
-                r[c_joint:c_joint + 7] = qpos[qadr]
-                r[c_joint + 7] = qpos[joint_qadr[7]] if has_fly else 0.0
-                if n_hla:
-                    r[c_hla:c_brake] = hla.signal_values()
-                if n_brake:
-                    r[c_brake:c_brake + n_brake] = brake.signal_values()
-                if gen is not None:
-                    values = gen.signals()
-                    r[c_gen:] = [values[n] for n in gen_names]
-                row += 1
-                if k % n_pose == 0:
-                    pose_t[prow] = t
-                    pos[prow] = d.xpos[body_ids]
-                    quat[prow] = d.xquat[body_ids]
-                    prow += 1
-                bar.update(t, PHASE_NAMES[cmd.phase])
-                if row - sent >= block_rows:
-                    emit(row, prow)
-                if sc.end_when_done and (cmd.phase == DONE or seq.halted):
-                    break
-            mujoco.mj_step2(m, d)
-            k += 1
+                if k % n_rec == 0:
+                    r = rows[row]
+                    r[0] = t
+                    r[1] = cmd.phase
+                    r[2] = cmd.force_cmd
+                    r[3] = ctrl[i_hla]
+                    r[4] = out[P.O_PLATFORM_Z]
+                    r[5] = out[P.O_STROKE]
+                    r[6] = out[P.O_FN]
+                    r[7] = out[P.O_DRUM_SPEED]
+                    r[8] = out[P.O_VDRUM]
+                    r[9] = out[P.O_WHEEL_SPEED]
+                    r[10] = out[P.O_SLIP]
+                    r[11] = out[P.O_MU]
+                    r[12] = -ctrl[i_brake]
+                    r[13] = cmd.brake_cmd
+                    r[14] = cmd.z_ref
+                    r[15] = out[P.O_PLATFORM_V]
+                    r[16] = out[P.O_HLA_STROKE]
+                    r[17] = out[P.O_DELTA]
+                    r[18] = out[P.O_FT]
+                    r[19] = out[P.O_VWHEEL]
+                    r[20] = out[P.O_REFF]
+                    r[21] = out[P.O_FSA]
+                    r[22] = out[P.O_FGAS]
+                    r[23] = out[P.O_FHYD]
+                    r[24] = out[P.O_FFRIC]
+                    r[25] = out[P.O_STROKE_RATE]
+                    r[26] = motor_torque
+                    r[27] = out[P.O_WHEEL_RR]
+                    r[28] = out[P.O_DRUM_RR]
+                    r[29] = out[P.O_LOAD_CELL]
+                    r[30] = antiskid.factor
+                    r[31] = faults.count
+                    r[32] = prot.code if prot is not None else 0
+                    r[c_joint:c_joint + 7] = qpos[qadr]
+                    r[c_joint + 7] = qpos[joint_qadr[7]] if has_fly else 0.0
+                    if n_hla:
+                        r[c_hla:c_brake] = hla.signal_values()
+                    if n_brake:
+                        r[c_brake:c_brake + n_brake] = brake.signal_values()
+                    if gen is not None:
+                        values = gen.signals()
+                        r[c_gen:] = [values[n] for n in gen_names]
+                    row += 1
+                    if k % n_pose == 0:
+                        pose_t[prow] = t
+                        pos[prow] = d.xpos[body_ids]
+                        quat[prow] = d.xquat[body_ids]
+                        prow += 1
+                    bar.update(t, PHASE_NAMES[cmd.phase])
+                    if row - sent >= block_rows:
+                        emit(row, prow)
+                    if sc.end_when_done and (cmd.phase == DONE or seq.halted):
+                        break
+                mujoco.mj_step2(m, d)
+                k += 1
         emit(row, prow)
         wall = time.perf_counter() - wall0
         bar.close(float(rows[row - 1, 0]) if row else 0.0, PHASE_NAMES[cmd.phase])
