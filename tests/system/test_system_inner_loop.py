@@ -1,0 +1,177 @@
+"""The compiled inner loop (elisa_twin/compiled_loop.py) against the Python loop it replaces (loop.py,
+`Twin(inner_loop="python")`, the reference): every recorded signal, pose, event and the step count
+bit for bit, on the landing (aircraft model, E-brake, anti-skid), the sine characterization, the EMA
+faults, a protection trip, the ideal HLA and brake, other record / pose periods and the live blocks;
+the choice and its fallback; several twins in one process (interleaved, threads, an in-process sweep)."""
+
+from __future__ import annotations
+
+import threading
+from concurrent.futures import Executor, Future
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from elisa_twin.loop import Twin
+from elisa_twin.run import resolve_inputs
+
+
+def _run(scenario, duration, sets=None, inner_loop="auto", on_block=None):
+    inputs = resolve_inputs(scenario, sets)
+    twin = Twin(inputs.rig, inputs.scenario, inner_loop=inner_loop)
+    result = twin.run(duration=duration, progress=False, on_block=on_block)
+    return twin, result
+
+
+def assert_same_run(a, b):
+    assert list(a.signals) == list(b.signals)
+    for name in a.signals:
+        assert a.signals[name].tobytes() == b.signals[name].tobytes(), name      # bits, -0.0 included
+    assert a.pose_times.tobytes() == b.pose_times.tobytes()
+    for body in a.poses:
+        assert a.poses[body][0].tobytes() == b.poses[body][0].tobytes(), body
+        assert a.poses[body][1].tobytes() == b.poses[body][1].tobytes(), body
+    assert a.events == b.events
+    assert a.steps == b.steps and a.sim_time == b.sim_time
+    assert a.extra == b.extra
+    assert a.units == b.units
+
+
+CASES = {
+    # touchdown at 1.83 s, loading by the aircraft model
+    "landing-slice": ("landing-dry-55", 2.5, None),
+    "sine-5kN-2Hz": ("sine-5kN-2Hz", None, None),
+    # braking from 4.8 s: the four EMAs shared, then EMA 1 jammed / unpowered (four integrations)
+    "ema-jammed": ("fault-ema-jammed", 6.3, None),
+    "ema-unpowered": ("fault-ema-unpowered", 5.6, None),
+    # the plausibility monitor trips, the emergency phase lifts the platform
+    "load-cell-stuck-trip": ("fault-load-cell-stuck", None, None),
+    "ideal-hla-and-brake": ("landing-dry-55", 5.3, {"hla.model": "ideal", "brake.model": "ideal"}),
+    "lagged-ideal-hla": ("landing-dry-55", 2.2, {"hla.model": "ideal", "hla.ideal_lag_time_constant": "5 ms"}),
+    # rows every base step and every 3 ms (neither the controller period), poses every 6 ms
+    "record-0.1ms": ("sine-5kN-2Hz", 0.25, {"scenario.record_period": "0.1 ms"}),
+    "record-3ms": ("sine-5kN-2Hz", 0.5, {"scenario.record_period": "3 ms", "scenario.recording_pose_period": "6 ms"}),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_compiled_loop_is_bit_identical_to_the_python_loop(case):
+    scenario, duration, sets = CASES[case]
+    twin_c, compiled = _run(scenario, duration, sets, inner_loop="compiled")
+    twin_p, python = _run(scenario, duration, sets, inner_loop="python")
+    assert twin_c.last_inner_loop == "compiled" and twin_p.last_inner_loop == "python"
+    assert_same_run(compiled, python)
+    if case == "ema-jammed":                  # the fault still acts per EMA
+        f = compiled.signals
+        assert f["ema1_force"][-1] > 1e3 and np.all(f["ema1_speed"][-200:] == 0.0)
+        assert f["ema1_force"][-1] != f["ema2_force"][-1]
+    if case == "load-cell-stuck-trip":
+        assert any(e.startswith("trip_") for e in compiled.events)
+
+
+@pytest.mark.slow
+def test_full_landing_to_done_is_bit_identical():
+    """landing-dry-55 as shipped: it ends when the ascent is done (the run stops after that row)."""
+    _, compiled = _run("landing-dry-55", None, inner_loop="compiled")
+    _, python = _run("landing-dry-55", None, inner_loop="python")
+    assert "done" in compiled.events or compiled.signals["phase"][-1] == 7
+    assert compiled.steps < round(32 / 1e-4)
+    assert_same_run(compiled, python)
+
+
+def test_live_blocks_are_the_same():
+    """on_block gets the same blocks (rows and poses) from both loops."""
+    def collector():
+        blocks = []
+        return blocks, lambda sig, pt, poses: blocks.append((len(sig["time"]), {k: v.copy() for k, v in sig.items()},
+                                                             pt.copy(), {b: (p.copy(), q.copy()) for b, (p, q) in poses.items()}))
+    sets = {"scenario.recording_pose_period": "4 ms", "scenario.record_period": "2 ms"}
+    got = {}
+    for loop in ("compiled", "python"):
+        blocks, cb = collector()
+        inputs = resolve_inputs("sine-5kN-2Hz", sets)
+        Twin(inputs.rig, inputs.scenario, inner_loop=loop).run(duration=0.5, progress=False, on_block=cb,
+                                                                block_rows=37)
+        got[loop] = blocks
+    assert [b[0] for b in got["compiled"]] == [b[0] for b in got["python"]]
+    assert len(got["python"]) > 3
+    for bc, bp in zip(got["compiled"], got["python"]):
+        for k in bp[1]:
+            assert bc[1][k].tobytes() == bp[1][k].tobytes(), k
+        assert bc[2].tobytes() == bp[2].tobytes()
+        for b in bp[3]:
+            assert bc[3][b][0].tobytes() == bp[3][b][0].tobytes()
+
+
+def test_inner_loop_choice_and_fallback():
+    inputs = resolve_inputs("sine-5kN-2Hz")
+    with pytest.raises(ValueError, match="inner_loop"):
+        Twin(inputs.rig, inputs.scenario, inner_loop="fast")
+    twin = Twin(inputs.rig, inputs.scenario)
+    assert twin.inner_loop == "auto" and twin.compiled_loop_unsupported() is None
+
+    class TracedHla(type(twin.hla)):        # a class the compiled loop cannot know: Python loop
+        pass
+    twin.hla.__class__ = TracedHla
+    assert "TracedHla" in twin.compiled_loop_unsupported()
+    twin.run(duration=0.02, progress=False)
+    assert twin.last_inner_loop == "python"
+    strict = Twin(inputs.rig, inputs.scenario, inner_loop="compiled")
+    strict.hla.__class__ = TracedHla
+    with pytest.raises(ValueError, match="TracedHla"):
+        strict.run(duration=0.02, progress=False)
+
+
+def test_two_twins_in_one_process_interleaved_and_in_threads():
+    """No global state: twin A, twin B (another scenario), A again, then both at once in two threads,
+    each equal to its first run."""
+    ia, ib = resolve_inputs("sine-5kN-2Hz"), resolve_inputs("landing-dry-55")
+    a, b = Twin(ia.rig, ia.scenario), Twin(ib.rig, ib.scenario)
+    first_a = a.run(duration=0.4, progress=False)
+    first_b = b.run(duration=0.4, progress=False)
+    assert_same_run(a.run(duration=0.4, progress=False), first_a)
+    results = {}
+    threads = [threading.Thread(target=lambda n=n, t=t: results.__setitem__(n, t.run(duration=0.4, progress=False)))
+               for n, t in (("a", a), ("b", b))]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert_same_run(results["a"], first_a)
+    assert_same_run(results["b"], first_b)
+
+
+def test_a_reused_python_loop_twin_repeats_its_run():
+    """The reference loop too resets the aircraft-model generator with the run (its signals before the
+    next touchdown are this run's, not the last run's end state)."""
+    inputs = resolve_inputs("landing-dry-55")
+    twin = Twin(inputs.rig, inputs.scenario, inner_loop="python")
+    first = twin.run(duration=2.0, progress=False)
+    assert_same_run(twin.run(duration=2.0, progress=False), first)
+
+
+class InProcess(Executor):
+    """The sweep's cases run here, one after the other."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # noqa: BLE001 - handed to the sweep as a pool would
+            future.set_exception(exc)
+        return future
+
+
+def test_in_process_sweep_cases_equal_the_python_loop(tmp_path):
+    from elisa_twin.sweep import sweep
+    path = tmp_path / "sw.toml"
+    path.write_text('scenario = "sine-5kN-2Hz"\nduration = "0.3 s"\n[grid]\n"tire.stiffness" = ["1.2 MN/m", "1.6 MN/m"]\n')
+    sweep(path, tmp_path / "out", executor=InProcess(), progress=False)
+    cases = sorted((tmp_path / "out" / "cases").iterdir())
+    assert len(cases) == 2
+    for case, k in zip(cases, ("1.2 MN/m", "1.6 MN/m")):
+        table = pq.read_table(case / "signals.parquet")
+        _, ref = _run("sine-5kN-2Hz", 0.3, {"tire.stiffness": k}, inner_loop="python")
+        for name in ref.signals:
+            assert table[name].to_numpy().tobytes() == ref.signals[name].tobytes(), (case.name, name)
