@@ -1,7 +1,19 @@
 """Benchmark: real-time factor of landing-dry-55 and the twin's cost per base step against a bare
-`mj_step` loop of the same compiled model, measured in the same process.
+`mj_step` loop of the same compiled model, all measured in one process (compare figures of one run
+only: on a shared machine they move with the load).
 
-    elisa-twin bench [--duration T] [--json]
+    elisa-twin bench [--duration T] [--repeat N] [--json] [--out bench.json]
+
+Figures (us per 0.1 ms base step, real-time factor = simulated / wall time):
+    bare mj_step          mj_step(m, d, nstep) of the twin's model from the landing's start state, measured
+                          right before and after each timed run; each step-cost ratio is against the
+                          mean of its own two (the machine's load moves less in between)
+    full baseline         the shipped rig, compiled inner loop (compiled_loop.py) and the Python loop
+    ideal brake, ideal HLA  the same scenario with brake.model / hla.model = ideal (the cost of the
+                          E-brake and of the hydraulics), compiled inner loop
+    first step            Twin build + its first base step in this process (numba kernels loaded from
+                          the cache, or compiled when the cache is cold)
+With --repeat N every timed run is repeated and the fastest kept.
 """
 
 from __future__ import annotations
@@ -10,42 +22,75 @@ import time
 
 import mujoco
 
+from .loop import Twin
 from .run import resolve_inputs, simulate
 
+#: the timed variants: name -> (rig overrides, inner loop)
+VARIANTS = {
+    "compiled": (None, "compiled"),
+    "python": (None, "python"),
+    "ideal_brake": ({"brake.model": "ideal"}, "compiled"),
+    "ideal_hla": ({"hla.model": "ideal"}, "compiled"),
+}
 
-def _timed(scenario: str, duration: float | None, sets: dict | None = None):
+
+def _first_step(inputs) -> float:
+    t0 = time.perf_counter()
+    Twin(inputs.rig, inputs.scenario).run(duration=inputs.rig.simulation.timestep, progress=False)
+    return time.perf_counter() - t0
+
+
+def _timed(scenario: str, duration: float | None, sets: dict | None, inner_loop: str, repeat: int):
+    """(result, bare mj_step seconds per step next to it) of the fastest of `repeat` runs."""
     inputs = resolve_inputs(scenario, sets)
-    simulate(inputs, duration=0.05, progress=False)          # warm-up: numba kernels load from cache
-    twin, result, _ = simulate(inputs, duration=duration, progress=False)
-    return inputs, twin, result
+    twin, _, _ = simulate(inputs, duration=0.05, progress=False, inner_loop=inner_loop)   # warm-up
+    best = None
+    for _ in range(repeat):
+        before = bare_mj_step_cost(twin, inputs, 20_000)
+        twin, result, _ = simulate(inputs, duration=duration, progress=False, inner_loop=inner_loop)
+        bare = (before + bare_mj_step_cost(twin, inputs, 20_000)) / 2
+        assert twin.last_inner_loop == inner_loop
+        if best is None or result.wall_time < best[0].wall_time:
+            best = (result, bare)
+    return best
 
 
-def benchmark(scenario: str = "landing-dry-55", duration: float | None = None) -> dict:
-    """Real-time factor of the scenario as shipped, with the ideal brake and with the ideal HLA instead
-    (the cost of the E-brake and of the hydraulics), and the cost per base step against bare mj_step."""
-    inputs, twin, result = _timed(scenario, duration)
-    per_step_twin = result.wall_time / result.steps
-    _, _, r_ideal_brake = _timed(scenario, duration, {"brake.model": "ideal"})
-    _, _, r_ideal_hla = _timed(scenario, duration, {"hla.model": "ideal"})
-
+def bare_mj_step_cost(twin: Twin, inputs, n: int) -> float:
+    """Seconds per bare mj_step of the twin's model (fresh MjData at the scenario's start state)."""
     m = twin.model
     d = mujoco.MjData(m)
-    twin.adapter.set_initial_state(d, gap=inputs.scenario.initial.gap, drum_speed=10.0,
+    sc = inputs.scenario
+    twin.adapter.set_initial_state(d, gap=sc.initial.gap, drum_speed=sc.initial.drum_tip_speed / twin.drum_radius,
                                    gear_ratio=inputs.rig.inertia_disks.gear_ratio)
-    n = min(result.steps, 100_000)
     t0 = time.perf_counter()
-    for _ in range(n):
-        mujoco.mj_step(m, d)
-    per_step_bare = (time.perf_counter() - t0) / n
-    return {
+    mujoco.mj_step(m, d, nstep=n)
+    return (time.perf_counter() - t0) / n
+
+
+def benchmark(scenario: str = "landing-dry-55", duration: float | None = None, repeat: int = 1) -> dict:
+    """The figures above as one flat dict (keys with their unit)."""
+    if repeat < 1:
+        raise ValueError("repeat must be >= 1")
+    inputs = resolve_inputs(scenario)
+    first_step = _first_step(inputs)
+    runs = {name: _timed(scenario, duration, sets, loop, repeat) for name, (sets, loop) in VARIANTS.items()}
+    result = runs["compiled"][0]
+    figures = {
         "scenario": scenario,
         "sim_time_s": round(result.sim_time, 4),
-        "wall_time_s": round(result.wall_time, 3),
-        "realtime_factor": round(result.sim_time / result.wall_time, 3),
         "base_step_s": inputs.rig.simulation.timestep,
-        "twin_us_per_step": round(per_step_twin * 1e6, 2),
-        "bare_mj_step_us_per_step": round(per_step_bare * 1e6, 2),
-        "step_cost_ratio": round(per_step_twin / per_step_bare, 2),
-        "realtime_factor_ideal_brake": round(r_ideal_brake.sim_time / r_ideal_brake.wall_time, 3),
-        "realtime_factor_ideal_hla": round(r_ideal_hla.sim_time / r_ideal_hla.wall_time, 3),
+        "first_step_s": round(first_step, 3),
+        "bare_mj_step_us_per_step": round(min(bare for _, bare in runs.values()) * 1e6, 2),
     }
+    for name, (r, bare) in runs.items():
+        per_step = r.wall_time / r.steps
+        figures[f"{name}_us_per_step"] = round(per_step * 1e6, 2)
+        figures[f"{name}_realtime_factor"] = round(r.sim_time / r.wall_time, 3)
+        figures[f"{name}_step_cost_ratio"] = round(per_step / bare, 2)
+    figures["compiled_speedup_over_python"] = round(runs["python"][0].wall_time / result.wall_time, 2)
+    # the names of the previous bench output: the shipped configuration
+    figures["realtime_factor"] = figures["compiled_realtime_factor"]
+    figures["twin_us_per_step"] = figures["compiled_us_per_step"]
+    figures["step_cost_ratio"] = figures["compiled_step_cost_ratio"]
+    figures["wall_time_s"] = round(result.wall_time, 3)
+    return figures

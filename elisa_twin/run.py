@@ -83,17 +83,18 @@ MAX_ROWS = 10_000_000
 _RESETS = ("mjWARN_BADQPOS", "mjWARN_BADQVEL", "mjWARN_BADQACC")
 
 
-def build_twin(inputs: Inputs) -> Twin:
+def build_twin(inputs: Inputs, inner_loop: str = "auto") -> Twin:
     """The twin of a run's inputs. A value the schemas let through but a component refuses (a ValueError
-    or an overflow in a constructor: the sensors, the aircraft model, MuJoCo's compiler) is a UserError."""
+    or an overflow in a constructor: the sensors, the aircraft model, MuJoCo's compiler) is a UserError.
+    `inner_loop`: loop.Twin's ("auto", "compiled" or "python", the reference)."""
     try:
-        return Twin(inputs.rig, inputs.scenario)
+        return Twin(inputs.rig, inputs.scenario, inner_loop=inner_loop)
     except (ValueError, ArithmeticError) as exc:
         raise UserError(f"cannot build the twin: {exc}", file=inputs.source) from None
 
 
 def simulate(inputs: Inputs, duration: float | None = None, progress: bool = True,
-             live: dict | None = None) -> tuple[Twin, RunResult, dict]:
+             live: dict | None = None, inner_loop: str = "auto") -> tuple[Twin, RunResult, dict]:
     """Run the twin; `live` = {"connect": ADDR or None, "spawn": bool} streams it to a rerun viewer."""
     import mujoco
     length = inputs.scenario.duration if duration is None else duration
@@ -102,7 +103,7 @@ def simulate(inputs: Inputs, duration: float | None = None, progress: bool = Tru
         raise UserError(f"{length!r} s would record {rows:.3g} rows of signals (at most {MAX_ROWS:.0e}): give a "
                         f"shorter duration", **({"file": "--duration"} if duration is not None
                                                  else {"file": inputs.source, "key": "duration"}))
-    twin = build_twin(inputs)
+    twin = build_twin(inputs, inner_loop)
     stream = None
     if live:
         from .recording import LiveStream

@@ -175,3 +175,19 @@ def test_in_process_sweep_cases_equal_the_python_loop(tmp_path):
         _, ref = _run("sine-5kN-2Hz", 0.3, {"tire.stiffness": k}, inner_loop="python")
         for name in ref.signals:
             assert table[name].to_numpy().tobytes() == ref.signals[name].tobytes(), (case.name, name)
+
+
+def test_bench_reports_every_variant_and_writes_its_json(tmp_path, capsys):
+    """elisa-twin bench on a 20 ms slice: the figures of every variant are there (no timing asserted)."""
+    import json
+
+    from elisa_twin.cli import main
+    assert main(["bench", "--duration", "0.02", "--json", "--out", str(tmp_path / "bench.json")]) == 0
+    figures = json.loads((tmp_path / "bench.json").read_text())
+    assert json.loads(capsys.readouterr().out) == figures
+    for name in ("compiled", "python", "ideal_brake", "ideal_hla"):
+        for what in ("us_per_step", "realtime_factor", "step_cost_ratio"):
+            assert figures[f"{name}_{what}"] > 0, (name, what)
+    assert figures["bare_mj_step_us_per_step"] > 0 and figures["first_step_s"] > 0
+    assert main(["bench", "--duration", "0.02", "--repeat", "0"]) == 2
+    assert main(["bench", "--duration", "0.02", "--out", str(tmp_path / "no" / "bench.json")]) == 2
