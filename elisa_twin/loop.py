@@ -23,11 +23,19 @@ multiples of it, checked when the twin is built. Each base step:
     5. actuators                load actuator force, brake torque, motor torque -> controls
     6. record                   (every n_rec steps) one row of signals, poses every n_pose steps
     7. mj_step2                 integrate to t + dt
+
+Two implementations of that loop give the same signals bit for bit (tests/system/test_system_inner_loop.py):
+`Twin.run`'s Python loop below, the reference (`Twin(..., inner_loop="python")`), and the compiled inner
+loop (compiled_loop.py, the default): steps 1-3 and 5-7 of every base step in one numba call around
+MuJoCo's C mj_step1 / mj_step2, back in Python only for step 4, once per controller period
+(`Twin._run_compiled`). Why a compiled loop around the C step and not a MuJoCo control callback, and
+what falls back to the Python loop, is in compiled_loop.py.
 """
 
 from __future__ import annotations
 
 import math
+import operator
 import sys
 import time
 from dataclasses import dataclass, field
@@ -348,9 +356,12 @@ class Twin:
         c_w = self.rig.wheel.bearing_damping
         pose_every = self.n_pose // self.n_rec
         motor_torque = 0.0
+        gen_values = (operator.itemgetter(*gen_names) if len(gen_names) > 1 else
+                      (lambda v: (v[gen_names[0]],)) if gen_names else None)
+        O = P
         k = C.run_block(True, 0, *kernel_args)
         while True:
-            row, prow, status = (int(v) for v in counters)
+            row, prow, status = counters.tolist()
             if emit is not None:
                 while row - sent_rows() >= block_rows:
                     upto = sent_rows() + block_rows
@@ -358,8 +369,8 @@ class Twin:
             if row:
                 bar.update(float(rows[row - 1, 0]), PHASE_NAMES[cmd.phase])
             if k > 0:                                   # the compiled steps' state, where Python reads it
-                for s, (y, yd) in zip(sensors, sens):
-                    s.y, s.ydot = float(y), float(yd)
+                for s, (y, yd) in zip(sensors, sens.tolist()):
+                    s.y, s.ydot = y, yd
                 if ehla:
                     hla.force = float(hla_out[C.OUT_FORCE])
                 else:
@@ -372,19 +383,20 @@ class Twin:
             if status != C.TICK:
                 break
             t = k * dt                                   # the controller tick, as in the Python loop
-            meas.wheel_speed = out[P.O_WHEEL_SPEED]
-            meas.wheel_other_torque = out[P.O_FT] * out[P.O_REFF] + out[P.O_WHEEL_RR] - c_w * meas.wheel_speed
-            meas.hla_stroke = out[P.O_HLA_STROKE]
-            meas.hla_stroke_rate = out[P.O_HLA_STROKE_RATE]
-            meas.load_cell_force = out[P.O_LOAD_CELL]
+            o = out.tolist()                             # the plant's outputs at step k (floats)
+            meas.wheel_speed = o[O.O_WHEEL_SPEED]
+            meas.wheel_other_torque = o[O.O_FT] * o[O.O_REFF] + o[O.O_WHEEL_RR] - c_w * meas.wheel_speed
+            meas.hla_stroke = o[O.O_HLA_STROKE]
+            meas.hla_stroke_rate = o[O.O_HLA_STROKE_RATE]
+            meas.load_cell_force = o[O.O_LOAD_CELL]
             meas.t = t
             meas.force_hla = hla.force
-            meas.platform_z = out[P.O_PLATFORM_Z]
-            meas.platform_v = out[P.O_PLATFORM_V]
-            meas.tire_force = out[P.O_FN]
-            meas.drum_speed = out[P.O_DRUM_SPEED]
-            meas.drum_tip_speed = out[P.O_VDRUM]
-            meas.slip = out[P.O_SLIP]
+            meas.platform_z = o[O.O_PLATFORM_Z]
+            meas.platform_v = o[O.O_PLATFORM_V]
+            meas.tire_force = o[O.O_FN]
+            meas.drum_speed = o[O.O_DRUM_SPEED]
+            meas.drum_tip_speed = o[O.O_VDRUM]
+            meas.slip = o[O.O_SLIP]
             seq.step(t, meas)
             if faults.faults:
                 faults.update(t, seq.events)
@@ -426,9 +438,8 @@ class Twin:
                 vals += hla.signal_values()[4:]
             if n_brake:
                 vals.append(brake.clamp_cmd)
-            if gen is not None:
-                values = gen.signals()
-                vals += [values[n] for n in gen_names]
+            if gen_values is not None:
+                vals += gen_values(gen.signals())
             held_vals[:] = vals
             io[C.IO_STOP] = 1.0 if sc.end_when_done and (cmd.phase == DONE or seq.halted) else 0.0
             k = C.run_block(False, k, *kernel_args)
