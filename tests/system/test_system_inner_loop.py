@@ -191,3 +191,24 @@ def test_bench_reports_every_variant_and_writes_its_json(tmp_path, capsys):
     assert figures["bare_mj_step_us_per_step"] > 0 and figures["first_step_s"] > 0
     assert main(["bench", "--duration", "0.02", "--repeat", "0"]) == 2
     assert main(["bench", "--duration", "0.02", "--out", str(tmp_path / "no" / "bench.json")]) == 2
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_locked_fixture_with_an_injection_is_bit_identical(closed):
+    """The analyses' set-up (analysis/margins.py): the locked fixture, a test signal injected at the valve
+    every tick, closed loop or open loop (`hla.open_loop`), on a reused twin."""
+    import math
+
+    from elisa_twin.analysis.margins import operating_point_scenario
+    from elisa_twin.params import load_rig
+    rig = load_rig("baseline", {"platform.fixture": "locked"})
+    sc = operating_point_scenario(0.0, 0.4, rig)
+    got = {}
+    for loop in ("compiled", "python"):
+        twin = Twin(rig, sc, inner_loop=loop)
+        twin.hla.open_loop = not closed
+        twin.hla.injection = lambda t: 0.01 * math.sin(2 * math.pi * 7.0 * t)
+        twin.run(duration=0.1, progress=False)
+        got[loop] = twin.run(duration=0.3, progress=False)
+        assert twin.last_inner_loop == loop
+    assert_same_run(got["compiled"], got["python"])
