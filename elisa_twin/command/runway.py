@@ -175,6 +175,15 @@ class Flat(_Profile):
     start: float = 0.0
     start_time: float | None = None
 
+    def elevation(self, s):
+        """0 [m] (float or array): `_Profile.elevation`'s values without its array work (the aircraft
+        model samples the runway at every substep, issue 12)."""
+        return 0.0 if _is_scalar(s) else np.zeros(np.shape(s))
+
+    def slope(self, s):
+        """0 [-] (float or array), as `elevation`."""
+        return 0.0 if _is_scalar(s) else np.zeros(np.shape(s))
+
     def _fs(self, u):
         return 0.0
 
