@@ -238,6 +238,8 @@ def run_block(begin, k, step_fns, mj_addr, ints, io, dt,
         ctrl[i_motor] = io[IO_MOTOR]
         # record
         if k % n_rec == 0:
+            if row >= rows.shape[0]:                  # numba checks no bounds: never write past the table
+                raise IndexError("run_block: more recorded rows than the table holds")
             r = rows[row]
             r[0] = k * dt
             for j in range(held_cols.shape[0]):
@@ -282,6 +284,8 @@ def run_block(begin, k, step_fns, mj_addr, ints, io, dt,
                 r[c_brake + 12] = brk_out[BRK_O_FN]
             row += 1
             if k % n_pose == 0:
+                if prow >= pos.shape[0]:
+                    raise IndexError("run_block: more pose rows than the table holds")
                 pose_t[prow] = k * dt
                 for j in range(body_ids.shape[0]):
                     b = body_ids[j]

@@ -212,3 +212,24 @@ def test_locked_fixture_with_an_injection_is_bit_identical(closed):
         got[loop] = twin.run(duration=0.3, progress=False)
         assert twin.last_inner_loop == loop
     assert_same_run(got["compiled"], got["python"])
+
+
+def test_the_kernel_refuses_to_record_past_its_table(monkeypatch):
+    """numba checks no bounds: a record row beyond the table is an IndexError, not a write past it."""
+    import elisa_twin.compiled_loop as C
+    captured = {}
+    original = C.run_block
+
+    def capture(begin, k, *args):
+        captured["k"], captured["args"] = k, args
+        return original(begin, k, *args)
+    monkeypatch.setattr(C, "run_block", capture)
+    inputs = resolve_inputs("sine-5kN-2Hz")
+    Twin(inputs.rig, inputs.scenario).run(duration=0.005, progress=False)
+    args = captured["args"]
+    rows, counters = args[30], args[-1]
+    assert rows.ndim == 2 and counters.shape == (C.CN_N,)
+    counters[C.CN_ROW] = rows.shape[0]
+    args[2][C.IN_N_STEPS] = 10 ** 6                  # go on past the run's end
+    with pytest.raises(IndexError, match="recorded rows"):
+        original(False, 50, *args)
