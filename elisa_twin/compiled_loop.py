@@ -25,16 +25,27 @@ Every operation is the Python path's, in its order, on the same float64 values (
 two paths give bit-identical signals (tests/system/test_system_inner_loop.py).
 
 Why an @njit loop around mj_step1 / mj_step2, not a control callback (`mujoco.set_mjcb_control` with a
-numba @cfunc running the same physics inside `mj_step(m, d, nstep=n_ctrl)`), measured on this machine
-(2 shared cores; reference/prototypes/compiled-loop/): both run MuJoCo at its bare cost (bare mj_step
-4.11 us/step, plant kernel in the callback 4.32, njit loop of ctypes mj_step1 + mj_step2 4.14; both
-bit-identical to Twin.run). The callback, though, is process-global (two twins, an in-process sweep or a
-MuJoCo rollout in the same process would share it), and a cfunc binding one MjData's arrays by address
-cannot be cached by numba (1.7-5.5 s compile in every process). The njit loop takes the function
-addresses and the MjModel / MjData addresses as arguments, so it is cached like every other kernel
-(`cache=True`), sets no global state and serves any number of twins. MuJoCo's warning handler still
-reaches Python (the GIL is held); a MuJoCo *error* inside mj_step (none is expected for a model whose
-sizes are fixed at compile time) would end the process instead of raising, as the Python binding does.
+numba @cfunc running the same physics inside `mj_step(m, d, nstep=n_ctrl)`). Measured with the
+prototypes (reference/prototypes/compiled-loop/, 2 shared cores): both run MuJoCo at its bare cost (bare
+mj_step 4.11 us/step, plant kernel in the callback 4.32, njit loop of ctypes mj_step1 + mj_step2 4.14;
+both bit-identical to Twin.run), so speed does not decide. The callback, though, is process-global (two
+twins, threads, an in-process sweep or a MuJoCo rollout in the same process would share it) and a cfunc
+binding one MjData's arrays by address cannot be cached by numba (1.7-5.5 s compile in every process).
+This loop takes the function addresses and the MjModel / MjData addresses as arguments: it is cached like
+every other kernel (`cache=True`), sets no global state (nothing to unset after a run) and serves any
+number of twins. Measured on this kernel (landing-dry-55, one call over 5000 steps, same process, loaded
+machine): 8.2 us/step against a bare mj_step of 6.3 with the brake idle, 13.2 against 6.9 while braking
+(the E-brake's RK4 substeps); returning to Python every 10 steps costs no more per step. Start-up: a cold
+numba cache compiles it in ~17 s on the first step (26 s from `import` to the first step, 12 s for the
+Python loop's kernels alone); from a warm cache 2.9 s (3.2 s for the Python loop).
+
+Caveats. MuJoCo's warning handler still reaches Python (the GIL is held); a MuJoCo *error* inside mj_step
+(none is expected for a model whose sizes are fixed at compile time) would end the process instead of
+raising, as the Python binding does. numba checks no bounds: a record row past the table raises an
+IndexError here instead. numba's cache of this function is keyed on this file only (as for every cached
+kernel that calls one in another file): after editing a kernel it calls (plant.py, test_article/,
+actuators/), clear the cache (`__pycache__/*.nbi, *.nbc`) or touch this file; the bit-identity tests
+against the Python loop catch a stale one.
 
 What runs here: both load actuators (electro-hydraulic, ideal), both brakes (E-brake, ideal), every
 fault kind (the HLA's act at the tick through hla.p and u_valve; ema_unpowered through the force
