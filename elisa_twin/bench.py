@@ -3,6 +3,7 @@
 only: on a shared machine they move with the load).
 
     elisa-twin bench [--duration T] [--repeat N] [--json] [--out bench.json]
+    elisa-twin bench --sweep [--cases N] [--json] [--out bench.json]
 
 Figures (us per 0.1 ms base step, real-time factor = simulated / wall time):
     bare mj_step          mj_step(m, d, nstep) of the twin's model from the landing's start state, measured
@@ -14,6 +15,12 @@ Figures (us per 0.1 ms base step, real-time factor = simulated / wall time):
     first step            Twin build + its first base step in this process (numba kernels loaded from
                           the cache, or compiled when the cache is cold)
 With --repeat N every timed run is repeated and the fastest kept.
+
+--sweep, sweep scaling: the same N cases (default 4 whole landings, platform guide friction 150, 151, ... N
+so that each is a real run) through `elisa-twin sweep`'s local process pool with 1 and with 2 workers,
+efficiency = T_1 / (2 T_2) (1 = perfect; the workers' start-up, numba kernels loaded from the cache, is
+inside T). Each worker runs single-threaded: NUMBA_NUM_THREADS, OMP / OpenBLAS / MKL threads = 1 in the
+pool's processes (sweep.py), so 2 workers use 2 cores and no more.
 """
 
 from __future__ import annotations
@@ -94,3 +101,30 @@ def benchmark(scenario: str = "landing-dry-55", duration: float | None = None, r
     figures["step_cost_ratio"] = figures["compiled_step_cost_ratio"]
     figures["wall_time_s"] = round(result.wall_time, 3)
     return figures
+
+
+def sweep_scaling(scenario: str = "landing-dry-55", cases: int = 4, duration: float | None = None) -> dict:
+    """Wall time of the same sweep with 1 and 2 workers and the per-worker efficiency (module docstring)."""
+    import tempfile
+    from pathlib import Path
+
+    import tomli_w
+
+    from .sweep import sweep
+    if cases < 2:
+        raise ValueError("cases must be >= 2")
+    spec = {"scenario": scenario, "zip": {"platform.guide_friction": [f"{150 + i} N" for i in range(cases)]}}
+    if duration is not None:
+        spec["duration"] = f"{duration} s"
+    walls = {}
+    with tempfile.TemporaryDirectory(prefix="elisa-bench-sweep-") as tmp:
+        path = Path(tmp) / "scaling.toml"
+        path.write_text(tomli_w.dumps(spec))
+        for workers in (1, 2):
+            info = sweep(path, Path(tmp) / f"workers-{workers}", workers=workers, progress=False)
+            if info["failed"]:
+                raise RuntimeError(f"bench --sweep: cases failed: {', '.join(info['failed'])}")
+            walls[workers] = info["wall_time_s"]
+    return {"scenario": scenario, "sweep_cases": cases, "sweep_wall_1_worker_s": round(walls[1], 2),
+            "sweep_wall_2_workers_s": round(walls[2], 2), "sweep_speedup": round(walls[1] / walls[2], 3),
+            "sweep_efficiency_per_worker": round(walls[1] / (2 * walls[2]), 3)}

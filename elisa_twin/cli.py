@@ -3,7 +3,7 @@
     elisa-twin run SCENARIO [--out DIR] [--set KEY=VALUE ...] [--duration T] [--no-rerun] [--quiet]
     elisa-twin list
     elisa-twin check FILE [FILE ...]
-    elisa-twin bench [--duration T] [--repeat N] [--json] [--out bench.json]
+    elisa-twin bench [--duration T] [--repeat N] [--sweep [--cases N]] [--json] [--out bench.json]
     elisa-twin diff RIG_A RIG_B
     elisa-twin sweep SWEEP.toml [--workers N] [--cluster ADDRESS] [--out DIR]
     elisa-twin compare RUN_A RUN_B [--tolerances FILE] [--out DIR]
@@ -153,12 +153,17 @@ def _duration(text: str | None) -> float | None:
 
 
 def _cmd_bench(args) -> int:
-    from .bench import benchmark
+    from .bench import benchmark, sweep_scaling
     if args.repeat < 1:
         raise UserError("must be >= 1", file="--repeat")
+    if args.cases < 2:
+        raise UserError("must be >= 2", file="--cases")
     if args.out and not Path(args.out).resolve().parent.is_dir():
         raise UserError("its folder does not exist", file=args.out)
-    figures = benchmark(duration=_duration(args.duration), repeat=args.repeat)
+    if args.sweep:
+        figures = sweep_scaling(cases=args.cases, duration=_duration(args.duration))
+    else:
+        figures = benchmark(duration=_duration(args.duration), repeat=args.repeat)
     print(json.dumps(figures, indent=2) if args.json else "\n".join(f"{k:<34} {v}" for k, v in figures.items()))
     if args.out:
         Path(args.out).write_text(json.dumps(figures, indent=2) + "\n")
@@ -324,6 +329,8 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="real-time factor and step-cost ratio of landing-dry-55")
     b.add_argument("--duration", help="simulated time of the timed run (default: the whole scenario)")
     b.add_argument("--repeat", type=int, default=1, help="repeat each timed run, keep the fastest (default 1)")
+    b.add_argument("--sweep", action="store_true", help="sweep scaling: the same cases with 1 and 2 workers")
+    b.add_argument("--cases", type=int, default=4, help="cases of --sweep (default 4)")
     b.add_argument("--json", action="store_true", help="print the figures as JSON")
     b.add_argument("--out", help="also write the figures as JSON to this file (e.g. bench.json)")
     b.set_defaults(func=_cmd_bench)

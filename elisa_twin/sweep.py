@@ -241,6 +241,10 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
 
 # ---------------------------------------------------------------------------------------------------
 
+#: one thread per worker process: n workers on n cores, no oversubscription from numba's or BLAS's pools
+_SINGLE_THREAD = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
 def make_executor(workers: int | None, cluster: str | None):
     """(executor, closer). A local process pool, or a Dask cluster through the Executor interface.
 
@@ -256,6 +260,8 @@ def make_executor(workers: int | None, cluster: str | None):
             raise UserError(f"cannot reach the Dask scheduler at {cluster}: {exc}", file="--cluster") from None
         return client.get_executor(), lambda abort=False: client.close()
     n = workers or os.cpu_count() or 1
+    for var in _SINGLE_THREAD:         # inherited by the spawned workers (a value the user set wins)
+        os.environ.setdefault(var, "1")
     ctx = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_end_with_parent,
                                initargs=(os.getpid(),))

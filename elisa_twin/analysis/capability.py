@@ -1,8 +1,14 @@
 """The rig's capability envelope against the runway's demand (paper Fig. 12-13, R4 of DESIGN §7).
 
 Capability: the closed-loop sine tests (`closed_loop.py`, Fig. 11) give per command amplitude A_i its
--3 dB bandwidth f_i. The rig reproduces a sinusoidal leg force of amplitude F at frequency f when a
-tested amplitude at least as large still passes there:
+bandwidth f_i: by default (`saturation_limit=None`, the paper's method) the -3 dB bandwidth. With a
+`saturation_limit` (e.g. `SATURATION_LIMIT`, 5 %) it is cut at the last tested frequency below the first
+test whose valve sat at its stop for more than that fraction of the analysed time: while the valve is
+saturated the force loop is open, and the first harmonic can stay within -3 dB while the force is the
+valve's flow limit, not the command (measured on the leg at 30 kN: ±20 kN at 4 Hz -2.0 dB with the valve
+saturated 40 % of the time; in the time domain, 20 mm / 10 m from 60 m/s stays within -2.8 dB with the
+valve saturated in 17-43 % of its windows' time). The rig reproduces a sinusoidal leg force of amplitude F
+at frequency f when a tested amplitude at least as large still passes there:
 
     F_cap(f) = max { A_i : f_i >= f }          (0 where no tested amplitude passes; a lower bound:
                                                 amplitudes between the tested ones are not credited)
@@ -42,6 +48,25 @@ PAPER = {"x0_any_speed_m": 0.006, "pitch_m": 10.0, "speed_mps": 60.0, "x0_low_fr
          "f_low_hz": 1.67, "pitch_low_m": 35.9, "source": "De Martin et al. 2022, Fig. 12-13"}
 DEFAULT_X0 = (0.002, 0.004, 0.006, 0.010, 0.020)       # m, demand curves drawn
 X0_SEARCH_MAX = 0.1                                     # m, top of the X0 bisection (X0_max is capped there)
+SATURATION_LIMIT = 0.05     # fraction of a test's time with |valve| at its stop above which it does not pass (option)
+
+
+def usable_bandwidth(closed_loop_doc: dict, amplitude: float, bandwidth: float | None,
+                     saturation_limit: float | None = None) -> tuple[float | None, float | None]:
+    """(usable bandwidth [Hz] or None = up to the top tested frequency, first saturated frequency [Hz] or
+    None) of one tested amplitude: its -3 dB bandwidth cut at the last tested frequency below the first
+    case whose valve saturated more than `saturation_limit` (None: the -3 dB bandwidth alone)."""
+    if saturation_limit is None:
+        return bandwidth, None
+    cases = sorted((c for c in closed_loop_doc["cases"] if abs(c["amplitude_n"] - amplitude) <= 1e-6 * amplitude),
+                   key=lambda c: c["freq_hz"])
+    below = []
+    for c in cases:
+        if c.get("valve_saturated_fraction", 0.0) > saturation_limit:
+            cut = below[-1] if below else 0.0
+            return (cut if bandwidth is None else min(bandwidth, cut)), float(c["freq_hz"])
+        below.append(float(c["freq_hz"]))
+    return bandwidth, None
 
 
 def capability_force(bandwidths: list[tuple[float, float | None]], freqs: np.ndarray, f_top: float) -> np.ndarray:
@@ -87,7 +112,7 @@ def min_pitch(freqs: np.ndarray, x0_max: np.ndarray, x0: float, speed: float) ->
 
 
 def capability(closed_loop_doc: dict, *, speed: float = 60.0, x0_grid=None, freqs=None,
-               envelope: bool = True, rig=None, aircraft=None) -> dict:
+               envelope: bool = True, rig=None, aircraft=None, saturation_limit: float | None = None) -> dict:
     """The capability document (module docstring) from a closed_loop.json document."""
     from ..command.gear_response import NO_LIFT_SPEED, DEFAULT_SPEED, linearise, required_force
     from ..command.generator import ForceCommandGenerator
@@ -95,7 +120,9 @@ def capability(closed_loop_doc: dict, *, speed: float = 60.0, x0_grid=None, freq
     from ..params import load_rig
     per_amp = closed_loop_doc["amplitudes"]
     f_top = max(c["freq_hz"] for c in closed_loop_doc["cases"])
-    pairs = [(float(s["amplitude_n"]), s["bandwidth_hz"]) for s in per_amp]
+    usable = [usable_bandwidth(closed_loop_doc, float(s["amplitude_n"]), s["bandwidth_hz"], saturation_limit)
+              for s in per_amp]
+    pairs = [(float(s["amplitude_n"]), u[0]) for s, u in zip(per_amp, usable)]
     freqs = np.linspace(0.2, 6.0, 59) if freqs is None else np.asarray(freqs, float)
     cap = capability_force(pairs, freqs, f_top)
     aircraft = aircraft or load_aircraft()
@@ -114,7 +141,9 @@ def capability(closed_loop_doc: dict, *, speed: float = 60.0, x0_grid=None, freq
         "mean_n": closed_loop_doc.get("mean_n"),
         "aircraft": aircraft.name, "aircraft_mass_kg": float(aircraft.mass.total),
         "tested": [{"amplitude_n": float(s["amplitude_n"]), "bandwidth_hz": s["bandwidth_hz"],
-                    "contact_lost": bool(s.get("contact_lost", False))} for s in per_amp],
+                    "usable_bandwidth_hz": u[0], "saturated_from_hz": u[1],
+                    "contact_lost": bool(s.get("contact_lost", False))} for s, u in zip(per_amp, usable)],
+        "saturation_limit": saturation_limit,
         "top_tested_frequency_hz": f_top, "speed_mps": speed,
         "demand": "no lift, worst NLG phase (any speed)" if envelope else f"reference speed {DEFAULT_SPEED} m/s",
         "frequency_hz": [float(x) for x in freqs], "force_capability_n": [float(x) for x in cap],
@@ -125,7 +154,8 @@ def capability(closed_loop_doc: dict, *, speed: float = 60.0, x0_grid=None, freq
         "x0_max_at_paper_frequency_m": float(x0_max[i_ref]),
         "capability_zero_above_hz": _zero_above(pairs, f_top),
         "demand_curves": curves, "paper": PAPER,
-        "method": "F_cap(f) = max tested amplitude whose -3 dB bandwidth >= f (closed_loop.json); X0_max by "
+        "method": "F_cap(f) = max tested amplitude whose usable bandwidth (-3 dB, cut below the first test with "
+                  f"the valve saturated > {saturation_limit} of the time; None: no cut) >= f (closed_loop.json); X0_max by "
                   "bisection on the gear-response demand; L_min = v / f* (elisa_twin/analysis/capability.py)",
     }
 

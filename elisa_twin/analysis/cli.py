@@ -8,6 +8,7 @@
     elisa-twin analyze loop-design [--rig RIG] [--set KEY=VALUE ...] [--force F] [--levels 0.01,0.03,0.06] [--gm-min DB]
                                    [--pm-min DEG] [--peak-max DB] [--out DIR] [--workers N]
     elisa-twin analyze capability --closed-loop CLOSED_LOOP.json [--speed 60] [--demand envelope|reference]
+                                  [--saturation-limit none|FRACTION]
                                   [--mass-factor F] [--out DIR]
     elisa-twin analyze envelope-runs --capability CAPABILITY.json [--points X0:L0,...] [--out DIR] [--workers N]
     elisa-twin analyze tracking RUN_DIR --speeds LO,HI [--band F1,F2] [--measured NAME] [--json]
@@ -92,6 +93,19 @@ def _rig_options(p: argparse.ArgumentParser, out: str) -> None:
     p.add_argument("--fixture", choices=("free", "locked"), default="free",
                    help="free: the loaded leg on the drum (default); locked: the platform blocked against the "
                         "frame (blocked-load characterization, the paper's Fig. 11 mean of 0 kN)")
+
+
+def _fraction_or_none(text: str, key: str) -> float | None:
+    """A fraction in [0, 1) from the command line, or None for 'none'."""
+    if text.strip().lower() == "none":
+        return None
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not 0.0 <= v < 1.0:
+        raise UserError(f"must be a fraction in [0, 1) or 'none', got {text!r}", key=key)
+    return v
 
 
 def _read_document(path: str, kind: str, keys: tuple[str, ...]) -> dict:
@@ -221,6 +235,7 @@ def main_analyze(argv: list[str]) -> int:
                   f"bandwidth {_fmt(w['bandwidth_hz'], 'Hz')}, peak {_fmt(w['peak_db'], 'dB')}")
         return 0
     if what == "capability":
+
         from .capability import analyze_capability
         p = _Parser(prog="elisa-twin analyze capability",
                     description="rig capability envelope vs runway demand (paper Fig. 12-13) from closed-loop tests")
@@ -230,9 +245,13 @@ def main_analyze(argv: list[str]) -> int:
                        help="envelope: no lift, worst nose-gear phase (any speed); reference: 22 m/s")
         p.add_argument("--mass-factor", type=float, default=1.0,
                        help="aircraft landing mass and pitch inertia scaled (as scenario.aircraft_model.mass_factor)")
+        p.add_argument("--saturation-limit", default="none",
+                       help="a test with the valve saturated more than this fraction of its time does not pass "
+                            "(e.g. 0.05; default 'none': the paper's -3 dB criterion alone)")
         p.add_argument("--out", default="runs/capability")
         a = p.parse_args(rest)
         cl = _read_document(a.closed_loop, "closed_loop.json", ("amplitudes", "cases"))
+        sat = _fraction_or_none(a.saturation_limit, "--saturation-limit")
         if not (math.isfinite(a.speed) and a.speed > 0):
             raise UserError("must be a positive speed in m/s", key="--speed")
         if not (math.isfinite(a.mass_factor) and a.mass_factor > 0):
@@ -241,7 +260,8 @@ def main_analyze(argv: list[str]) -> int:
         if a.mass_factor != 1.0:
             from ..command.aircraft import load_aircraft, with_mass_factor
             aircraft = with_mass_factor(load_aircraft(), a.mass_factor)
-        doc = analyze_capability(cl, Path(a.out), speed=a.speed, envelope=a.demand == "envelope", aircraft=aircraft)
+        doc = analyze_capability(cl, Path(a.out), speed=a.speed, envelope=a.demand == "envelope", aircraft=aircraft,
+                                 saturation_limit=sat)
         print(f"wrote {a.out}/ (capability.json, capability.csv, capability.png), demand: {doc['demand']}")
         print(f"  largest irregularity reproduced at every frequency up to 6 Hz: {doc['x0_max_up_to_6hz_m'] * 1e3:.2f} mm "
               f"(paper 6 mm); above {doc['capability_zero_above_hz']:.2f} Hz no tested amplitude "

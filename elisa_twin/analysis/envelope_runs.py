@@ -14,10 +14,12 @@ prediction, point by point, with the same criterion:
   [L0 f_k, 1.25 L0 f_k]) from `F_MIN` to v_max / L0; in each the gain and phase lag of the load-cell
   force over the command come from `tracking.force_tracking_gain` with the band-pass [f_k / 1.25,
   1.25^2 f_k] around the window (the runway's force there, not the static load or the other windows);
-- reproduced: the gain stays within -3 dB (the envelope's own -3 dB criterion) in every window where
-  the command's band-passed amplitude is at least `MIN_FORCE` (a window with no irregularity force
-  tests nothing); the largest deviation in dB, the largest lag, the valve's saturated time and the
-  wheel's contact loss are reported beside it.
+- reproduced: in every window where the command's band-passed amplitude is at least `MIN_FORCE` (a
+  window with no irregularity force tests nothing) the gain stays within -3 dB and the valve sits at its
+  stop for at most the capability's `saturation_limit` of the window's time: the envelope's own
+  criteria (capability.py; a capability document made with `saturation_limit = None` judges the gain
+  alone); the largest deviation in dB, the largest lag, the valve's saturated time and the wheel's
+  contact loss are reported beside it.
 
 A point is *inside* when the capability document says X0 <= X0_max(f) for every tabulated f <=
 v_max / L0 (and v_max / L0 is within its table), else *outside*. An envelope that its own runs contradict (an inside point not reproduced,
@@ -92,13 +94,18 @@ def windows(pitch: float, v_max: float) -> list[tuple[float, float]]:
     return out
 
 
-def judge(signals, x0: float, pitch: float, v_max: float) -> dict:
-    """Per frequency window the gain / lag of the load-cell force over the command, and the verdict."""
+def judge(signals, x0: float, pitch: float, v_max: float, saturation_limit: float | None = None) -> dict:
+    """Per frequency window the gain / lag of the load-cell force over the command, the valve's saturated
+    fraction, and the verdict (module docstring)."""
     from scipy import signal as sps
     t = np.asarray(signals["time"], float)
     T = float(t[1] - t[0])
     cmd = np.asarray(signals["force_cmd"], float)
     v = np.asarray(signals["drum_tip_speed"], float)
+    u = np.asarray(signals["valve_cmd"], float)
+    phase = np.rint(np.asarray(signals["phase"], float)).astype(int)
+    loaded = np.isin(phase, (3, 4, 5))
+    saturated = loaded & (np.abs(u) >= SATURATION)
     rows = []
     for f0, f1 in windows(pitch, v_max):
         band = (f0 / WINDOW_RATIO, f1 * WINDOW_RATIO)
@@ -107,19 +114,21 @@ def judge(signals, x0: float, pitch: float, v_max: float) -> dict:
         c = np.abs(sps.hilbert(sps.sosfiltfilt(sos, cmd)))
         win = (v >= pitch * f0) & (v <= pitch * f1)
         amp = float(np.median(c[win])) if np.any(win) else 0.0
+        sat = float(np.mean(saturated[win & loaded])) if np.any(win & loaded) else 0.0
+        tested = bool(amp >= MIN_FORCE and g.samples > 0)
+        ok = g.gain_db >= GAIN_LIMIT_DB and (saturation_limit is None or sat <= saturation_limit)
         rows.append({"f_lo_hz": f0, "f_hi_hz": f1, "speed_lo_mps": pitch * f0, "speed_hi_mps": pitch * f1,
                      "command_amplitude_n": amp, "gain_db": g.gain_db, "phase_lag_deg": g.phase_lag_deg,
-                     "samples": g.samples, "tested": bool(amp >= MIN_FORCE and g.samples > 0)})
+                     "valve_saturated_fraction": sat, "samples": g.samples, "tested": tested,
+                     "passed": bool(tested and ok)})
     tested = [r for r in rows if r["tested"]]
     worst = min((r["gain_db"] for r in tested), default=math.nan)
     dev = max((abs(r["gain_db"]) for r in tested), default=math.nan)
     lag = max((abs(r["phase_lag_deg"]) for r in tested), default=math.nan)
-    u = np.asarray(signals["valve_cmd"], float)
-    phase = np.rint(np.asarray(signals["phase"], float)).astype(int)
-    loaded = np.isin(phase, (3, 4, 5))
     return {"windows": rows, "worst_gain_db": worst, "largest_deviation_db": dev, "largest_lag_deg": lag,
-            "reproduced": bool(tested) and worst >= GAIN_LIMIT_DB,
-            "valve_saturated_s": float(np.count_nonzero(loaded & (np.abs(u) >= SATURATION)) * T),
+            "largest_window_saturation": max((r["valve_saturated_fraction"] for r in tested), default=math.nan),
+            "reproduced": bool(tested) and all(r["passed"] for r in tested),
+            "valve_saturated_s": float(np.count_nonzero(saturated) * T),
             "contact_lost": bool(np.any(loaded & (np.asarray(signals["tire_force"], float) <= 0.0))),
             "force_tracking_rms_n": float(np.sqrt(np.mean((np.asarray(signals["load_cell_force"])[loaded]
                                                            - cmd[loaded]) ** 2))) if np.any(loaded) else math.nan}
@@ -164,24 +173,26 @@ def analyze_envelope_runs(cap: dict, out_dir: str | Path, points=None, workers: 
     doc_points = []
     for (x0, pitch, name, path, run_dir), sig in zip(jobs, results):
         inside = inside_envelope(cap, x0, pitch)
-        j = judge(sig, x0, pitch, v_max)
+        j = judge(sig, x0, pitch, v_max, cap.get("saturation_limit"))
         doc_points.append({"name": name, "x0_m": x0, "pitch_m": pitch, "top_frequency_hz": v_max / pitch,
                            "inside_envelope": inside, "agrees": j["reproduced"] == inside,
                            "reached_standstill": sig["_standstill"], "scenario": path, "run": run_dir,
                            "command": f"elisa-twin run {path}", **j})
     doc = {"base_scenario": BASE_SCENARIO, "speed_mps": v_max, "criterion_db": GAIN_LIMIT_DB,
+           "saturation_limit": cap.get("saturation_limit"),
            "window_ratio": WINDOW_RATIO, "min_force_n": MIN_FORCE, "points": doc_points,
            "contradictions": [p["name"] for p in doc_points if not p["agrees"]],
            "method": "runs on sinusoidal runways from 60 m/s with braking; per frequency window the load-cell "
                      "gain over the command (elisa_twin/analysis/envelope_runs.py)"}
     (out / "envelope_runs.json").write_text(json.dumps(doc, indent=2, default=float))
     with open(out / "envelope_runs.csv", "w") as fh:
-        fh.write("name,x0_m,pitch_m,inside_envelope,f_lo_hz,f_hi_hz,command_amplitude_n,gain_db,phase_lag_deg,tested\n")
+        fh.write("name,x0_m,pitch_m,inside_envelope,f_lo_hz,f_hi_hz,command_amplitude_n,gain_db,phase_lag_deg,"
+                 "valve_saturated_fraction,tested,passed\n")
         for p in doc_points:
             for w in p["windows"]:
                 fh.write(f"{p['name']},{p['x0_m']},{p['pitch_m']},{p['inside_envelope']},{w['f_lo_hz']:.4g},"
                          f"{w['f_hi_hz']:.4g},{w['command_amplitude_n']:.1f},{w['gain_db']:.3f},"
-                         f"{w['phase_lag_deg']:.2f},{w['tested']}\n")
+                         f"{w['phase_lag_deg']:.2f},{w['valve_saturated_fraction']:.4f},{w['tested']},{w['passed']}\n")
     fig = envelope_runs_figure(doc)
     fig.savefig(out / "envelope_runs.png", dpi=110)
     import matplotlib.pyplot as plt

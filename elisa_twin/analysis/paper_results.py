@@ -238,8 +238,10 @@ def rows_r4_runs(doc: dict, command: str) -> list[Row]:
     rows = []
     for q in doc["points"]:
         where = "inside" if q["inside_envelope"] else "outside"
+        sat = q.get("largest_window_saturation")
         twin = (f"{'reproduced' if q['reproduced'] else 'not reproduced'}: worst gain {q['worst_gain_db']:+.2f} dB, "
                 f"largest lag {q['largest_lag_deg']:.0f} deg, valve saturated {q['valve_saturated_s']:.2f} s"
+                + ("" if sat is None or not math.isfinite(sat) else f" (at most {sat * 100:.0f} % of a window)")
                 + (", contact lost" if q["contact_lost"] else ""))
         rows.append(Row("R4", f"time domain: {q['x0_m'] * 1e3:g} mm / {q['pitch_m']:.3g} m from 60 m/s ({where} the "
                               f"envelope)", f"{'reproduced' if q['inside_envelope'] else 'not reproduced'} (the envelope)",
@@ -247,6 +249,26 @@ def rows_r4_runs(doc: dict, command: str) -> list[Row]:
                         f"{command} && {q['command']}", value=q["worst_gain_db"], unit="dB",
                         why=None if q["agrees"] else "the envelope from the closed-loop tests and the run disagree"))
     return rows
+
+
+def rows_r4_saturation(doc: dict, command: str) -> list[Row]:
+    """Informational: L_min(6 mm) and L_min(20 mm) when a sine test with the valve saturated more than
+    the document's saturation_limit of its time does not pass (capability.py), beside the paper's -3 dB."""
+    lim = doc.get("saturation_limit")
+    rows = []
+    for x0, paper in ((0.006, "10 m (Fig. 13, -3 dB only)"), (0.020, "35.9 m (Fig. 13, -3 dB only)")):
+        lmin = min_pitch_for(doc, x0)
+        rows.append(info_row("R4", f"shortest pitch reproducing {x0 * 1e3:g} mm at every speed up to 60 m/s, a test "
+                                   f"passing only with the valve saturated <= {lim * 100:g} % of its time", paper,
+                             "not reproduced at any pitch" if lmin is None else f"{lmin:.1f} m", command,
+                             value=lmin, unit="m"))
+    return rows
+
+
+def r4_saturation_template(limit: float) -> list[tuple[str, str, str, str]]:
+    return [("R4", f"shortest pitch reproducing {x:g} mm at every speed up to 60 m/s, a test passing only with the "
+                   f"valve saturated <= {limit * 100:g} % of its time", p, "informational")
+            for x, p in ((6, "10 m (Fig. 13, -3 dB only)"), (20, "35.9 m (Fig. 13, -3 dB only)"))]
 
 
 def min_pitch_for(doc: dict, x0: float) -> float | None:
@@ -463,5 +485,5 @@ def rows_r7(factor: float, run, base_run, cap: dict | None, base_cap: dict | Non
 
 __all__ = ["rows_r1", "rows_r2", "rows_r3", "rows_r4", "rows_r5", "rows_r6", "rows_r7", "r1_label",
            "r1_template", "r2_template",
-           "R3_TEMPLATE", "R4_TEMPLATE", "R5_TEMPLATE", "r6_template", "r7_template", "disks_for_mass",
+           "R3_TEMPLATE", "R4_TEMPLATE", "rows_r4_saturation", "r4_saturation_template", "R5_TEMPLATE", "r6_template", "r7_template", "disks_for_mass",
            "equivalent_mass", "min_pitch_for", "sinusoid_profile", "sinusoid_iri", "failed_rows", "SOURCE"]

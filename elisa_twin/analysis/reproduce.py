@@ -11,7 +11,9 @@ Runs, in-process through the API (api.py, the same functions as the `analyze` an
   the locked-fixture rows run the rig `paper-eq1` when the rig is `baseline` (LOCKED_RIG: eq. (1) alone,
   gains tuned on the blocked load, the paper's Figs. 10-11 set-up), any other --rig as given;
 - R3 `analyze gear-response`; R4 `analyze capability` on the R2 leg tests, the IRI of the sinusoidal
-  runways it reproduces (`runway iri` on the profiles written to DIR/capability/);
+  runways it reproduces (`runway iri` on the profiles written to DIR/capability/), and, informational,
+  the same envelope when a test passes only with the valve saturated <= 5 % of its time
+  (`--saturation-limit 0.05`, DIR/capability-saturation/);
 - R5 `run landing-dry-55`; R6 `run irregular-5mm-10m-60` and `analyze tracking` of it; R7 the same run
   with the aircraft mass +15 % and +30 % (and the inertia disks that mass needs) and the capability
   for the heavier aircraft (R6, R7: full mode only, "not run in --quick").
@@ -43,6 +45,7 @@ from pathlib import Path
 
 from ..errors import UserError
 from . import paper_results as P
+from .capability import SATURATION_LIMIT
 from .report import (FAIL, Row, failed_rows, not_run_row, replace_between_markers, report_json, report_markdown,
                      results_table)
 
@@ -240,9 +243,11 @@ class _Reproduction:
     def cmd_gear(self) -> str:
         return f"elisa-twin analyze gear-response{self.rig_opt} --out {self.d('gear-response')}"
 
-    def cmd_capability(self, factor: float = 1.0) -> str:
+    def cmd_capability(self, factor: float = 1.0, saturation: bool = False) -> str:
         sub = "capability" if factor == 1.0 else f"capability-mass-{factor:g}"
         mf = "" if factor == 1.0 else f" --mass-factor {factor:g}"
+        if saturation:
+            sub, mf = "capability-saturation", f"{mf} --saturation-limit {SATURATION_LIMIT:g}"
         return (f"elisa-twin analyze capability --closed-loop {self.d('closed-loop/closed_loop.json')} --speed 60{mf} "
                 f"--out {self.d(sub)}")
 
@@ -349,6 +354,13 @@ class _Reproduction:
         return (f"elisa-twin analyze envelope-runs --capability {self.d('capability/capability.json')} "
                 f"--out {self.d('envelope-runs')}")
 
+    def r4_saturation(self, cl_doc: dict):
+        from .capability import analyze_capability
+        doc = analyze_capability(cl_doc, self.out / "capability-saturation", speed=P.R4_SPEED,
+                                 saturation_limit=SATURATION_LIMIT)
+        self.rows += P.rows_r4_saturation(doc, self.cmd_capability(saturation=True))
+        return doc
+
     def r4_runs(self, cap: dict):
         from .envelope_runs import analyze_envelope_runs, envelope_runs_figure
         doc = analyze_envelope_runs(cap, self.out / "envelope-runs", workers=self.workers)
@@ -412,11 +424,15 @@ class _Reproduction:
                                            P.r2_template(label), self.cmd_closed_loop(fixture))
             self.docs["gear-response"] = self.step("R3 analyze gear-response", self.r3, P.R3_TEMPLATE, self.cmd_gear())
             cl = self.docs.get("closed-loop")
+            sat_template = P.r4_saturation_template(SATURATION_LIMIT)
             if cl is not None:
                 self.docs["capability"] = self.step("R4 analyze capability", lambda: self.r4(cl), P.R4_TEMPLATE,
                                                     self.cmd_capability())
+                self.step("R4 analyze capability --saturation-limit", lambda: self.r4_saturation(cl), sat_template,
+                          self.cmd_capability(saturation=True))
             else:
                 self.rows += failed_rows(P.R4_TEMPLATE, self.cmd_capability(), "R2's closed-loop tests failed")
+                self.rows += failed_rows(sat_template, self.cmd_capability(saturation=True), "R2's closed-loop tests failed")
             cap = self.docs.get("capability")
             if self.quick:
                 self.skip("R4 analyze envelope-runs", P.R4_RUNS_TEMPLATE, self.cmd_envelope_runs())

@@ -74,3 +74,37 @@ def test_a_heavier_aircraft_demands_more_and_the_cli_takes_its_mass_factor(tmp_p
     assert all(h <= b + 1e-5 for h, b in zip(heavy["x0_max_m"], base["x0_max_m"]))
     assert any(h < b - 1e-4 for h, b in zip(heavy["x0_max_m"], base["x0_max_m"]))
     assert main(["analyze", "capability", "--closed-loop", str(src), "--mass-factor", "-1"]) == 2
+
+
+def _saturating_doc():
+    """±10 kN passes -3 dB up to 4 Hz but saturates the valve 10 % of the time from 2 Hz; ±5 kN never."""
+    freqs = [0.5, 1.0, 2.0, 4.0, 8.0]
+    sat10 = [0.0, 0.01, 0.10, 0.30, 0.20]
+    cases = ([{"amplitude_n": 10e3, "freq_hz": f, "valve_saturated_fraction": s} for f, s in zip(freqs, sat10)]
+             + [{"amplitude_n": 5e3, "freq_hz": f, "valve_saturated_fraction": 0.0} for f in freqs])
+    return {"mean_n": 30e3, "cases": cases,
+            "amplitudes": [{"amplitude_n": 10e3, "bandwidth_hz": 4.0}, {"amplitude_n": 5e3, "bandwidth_hz": 6.0}]}
+
+
+def test_a_saturated_test_cuts_the_bandwidth_at_the_last_tested_frequency_below_it():
+    cl = _saturating_doc()
+    assert C.usable_bandwidth(cl, 10e3, 4.0, None) == (4.0, None)          # the paper's -3 dB alone
+    assert C.usable_bandwidth(cl, 10e3, 4.0, 0.05) == (1.0, 2.0)           # 10 % at 2 Hz > 5 %: credited to 1 Hz
+    assert C.usable_bandwidth(cl, 10e3, 4.0, 0.15) == (2.0, 4.0)           # 10 % tolerated, 30 % at 4 Hz is not
+    assert C.usable_bandwidth(cl, 10e3, None, 0.005) == (0.5, 1.0)         # 1 % at 1 Hz: only 0.5 Hz
+    assert C.usable_bandwidth(cl, 5e3, 6.0, 0.05) == (6.0, None)
+    first_saturated = {**cl, "cases": [dict(c, valve_saturated_fraction=0.5) for c in cl["cases"]]}
+    assert C.usable_bandwidth(first_saturated, 10e3, 4.0, 0.05) == (0.0, 0.5)
+
+
+def test_the_saturation_limit_shrinks_the_capability(tmp_path):
+    """F_cap at 1.5 Hz: 10 kN by -3 dB alone, 5 kN when the ±10 kN test saturated above 1 Hz does not pass;
+    the document says which criterion made it."""
+    cl = _saturating_doc()
+    f = np.array([0.8, 1.5, 5.0])
+    plain = C.capability(cl, freqs=f, x0_grid=[0.006])
+    strict = C.capability(cl, freqs=f, x0_grid=[0.006], saturation_limit=0.05)
+    assert plain["force_capability_n"] == [10e3, 10e3, 5e3] and plain["saturation_limit"] is None
+    assert strict["force_capability_n"] == [10e3, 5e3, 5e3] and strict["saturation_limit"] == 0.05
+    assert [t["usable_bandwidth_hz"] for t in strict["tested"]] == [1.0, 6.0]
+    assert all(a <= b for a, b in zip(strict["x0_max_m"], plain["x0_max_m"]))

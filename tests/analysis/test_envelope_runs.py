@@ -82,3 +82,19 @@ def test_the_scenario_variant_replaces_the_runway(tmp_path):
     el = el if isinstance(el, dict) else el.model_dump()
     assert el["kind"] == "sinusoid" and str(el["amplitude"]) in ("0.006 m", "0.006") and str(el["wavelength"]) in ("20.0 m", "20.0")
     assert sc.name == "envelope-6mm-20m" and sc.duration == 40.0
+
+
+def test_a_window_with_the_valve_saturated_fails_when_the_envelope_counts_saturation():
+    """Gain 1 everywhere, the valve at its stop 10 % of the time between 30 and 40 m/s (3-4 Hz on a 10 m
+    pitch): reproduced by the -3 dB criterion alone; not with a 5 % saturation limit (the capability
+    document's), and only the windows that saturate fail."""
+    s = _braking(1.0)
+    v = s["drum_tip_speed"]
+    sat = (v >= 30.0) & (v <= 40.0) & (np.arange(v.size) % 10 == 0)
+    s["valve_cmd"] = np.where(sat, 1.0, s["valve_cmd"])
+    plain = E.judge(s, 0.006, 10.0, 60.0)
+    strict = E.judge(s, 0.006, 10.0, 60.0, saturation_limit=0.05)
+    assert plain["reproduced"] and not strict["reproduced"]
+    failed = [w for w in strict["windows"] if w["tested"] and not w["passed"]]
+    assert failed and all(w["valve_saturated_fraction"] > 0.05 and 2.9 <= w["f_lo_hz"] <= 4.0 for w in failed)
+    assert strict["largest_window_saturation"] == pytest.approx(0.1, abs=0.02)

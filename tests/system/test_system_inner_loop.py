@@ -195,6 +195,23 @@ def test_bench_reports_every_variant_and_writes_its_json(tmp_path, capsys):
     assert main(["bench", "--duration", "0.02", "--out", str(tmp_path / "no" / "bench.json")]) == 2
 
 
+def test_bench_sweep_reports_the_scaling(tmp_path, capsys):
+    """elisa-twin bench --sweep on two 20 ms cases: both wall times and the efficiency T1 / (2 T2) (no
+    timing asserted); the workers get one thread each."""
+    import json
+    import os
+
+    from elisa_twin.cli import main
+    assert main(["bench", "--sweep", "--cases", "2", "--duration", "0.02", "--json"]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    assert figures["sweep_cases"] == 2 and figures["sweep_wall_1_worker_s"] > 0 and figures["sweep_wall_2_workers_s"] > 0
+    assert figures["sweep_efficiency_per_worker"] == pytest.approx(
+        figures["sweep_wall_1_worker_s"] / (2 * figures["sweep_wall_2_workers_s"]), rel=0.01)
+    from elisa_twin.sweep import _SINGLE_THREAD
+    assert all(os.environ.get(var) for var in _SINGLE_THREAD)        # inherited by the spawned workers
+    assert main(["bench", "--sweep", "--cases", "1"]) == 2
+
+
 @pytest.mark.parametrize("closed", [True, False])
 def test_locked_fixture_with_an_injection_is_bit_identical(closed):
     """The analyses' set-up (analysis/margins.py): the locked fixture, a test signal injected at the valve
