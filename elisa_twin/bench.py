@@ -16,7 +16,7 @@ Figures (us per 0.1 ms base step, real-time factor = simulated / wall time):
                           the cache, or compiled when the cache is cold)
 With --repeat N every timed run is repeated and the fastest kept.
 
---sweep, sweep scaling: the same N cases (default 4 whole landings, platform guide friction 150, 151, ... N
+--sweep, sweep scaling: the same N cases (default 8 whole landings, platform guide friction 150, 151, ... N
 so that each is a real run) through `elisa-twin sweep`'s local process pool with 1 and with 2 workers,
 efficiency = T_1 / (2 T_2) (1 = perfect; the workers' start-up, numba kernels loaded from the cache, is
 inside T). Each worker runs single-threaded: NUMBA_NUM_THREADS, OMP / OpenBLAS / MKL threads = 1 in the

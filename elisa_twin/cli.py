@@ -330,7 +330,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--duration", help="simulated time of the timed run (default: the whole scenario)")
     b.add_argument("--repeat", type=int, default=1, help="repeat each timed run, keep the fastest (default 1)")
     b.add_argument("--sweep", action="store_true", help="sweep scaling: the same cases with 1 and 2 workers")
-    b.add_argument("--cases", type=int, default=4, help="cases of --sweep (default 4)")
+    b.add_argument("--cases", type=int, default=8, help="cases of --sweep (default 8)")
     b.add_argument("--json", action="store_true", help="print the figures as JSON")
     b.add_argument("--out", help="also write the figures as JSON to this file (e.g. bench.json)")
     b.set_defaults(func=_cmd_bench)
