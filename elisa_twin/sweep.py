@@ -259,13 +259,18 @@ def make_executor(workers: int | None, cluster: str | None):
         except (OSError, TimeoutError) as exc:
             raise UserError(f"cannot reach the Dask scheduler at {cluster}: {exc}", file="--cluster") from None
         return client.get_executor(), lambda abort=False: client.close()
-    n = workers or os.cpu_count() or 1
-    for var in _SINGLE_THREAD:         # inherited by the spawned workers (a value the user set wins)
-        os.environ.setdefault(var, "1")
-    ctx = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_end_with_parent,
-                               initargs=(os.getpid(),))
+    pool = process_pool(workers or os.cpu_count() or 1)
     return pool, lambda abort=False: _stop_pool(pool) if abort else pool.shutdown()
+
+
+def process_pool(workers: int) -> ProcessPoolExecutor:
+    """A local pool of `workers` spawned processes, one thread each (`_SINGLE_THREAD`, inherited: a value
+    the user set wins), that end with this process however it ends (`_end_with_parent`): the sweeps' and
+    the analyses' pools."""
+    for var in _SINGLE_THREAD:
+        os.environ.setdefault(var, "1")
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_end_with_parent, initargs=(os.getpid(),))
 
 
 @contextmanager

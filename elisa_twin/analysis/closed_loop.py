@@ -24,7 +24,7 @@ locked`): the platform held against the frame by a stiff spring, the wheel clear
 pushing and pulling on the lock. Measured with the baseline's gains: -3 dB at 5.3 Hz for +-5 kN and
 3.1 Hz for +-40 kN, peaks < 0.1 dB; no flow is needed there, so no roll-off to < 1 Hz.
 
-Every (amplitude, frequency) case is independent: cases run on a spawn ProcessPoolExecutor, longest
+Every (amplitude, frequency) case is independent: cases run on a spawn process pool (sweep.process_pool), longest
 first, with a progress line per case on stderr.
 """
 
@@ -32,10 +32,9 @@ from __future__ import annotations
 
 import json
 import math
-import multiprocessing
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -43,6 +42,7 @@ import numpy as np
 
 from ..params import Rig
 from ..scenario import Scenario
+from ..sweep import process_pool
 from .frequency_response import first_harmonic
 
 DEFAULT_AMPLITUDES = (5e3, 10e3, 20e3, 30e3, 40e3, 50e3)
@@ -182,7 +182,7 @@ def sine_tests(rig: Rig, amplitudes=DEFAULT_AMPLITUDES, freqs=None, mean: float 
             out.append(_case_worker(j))
             report(out[-1])
     else:
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as ex:
+        with process_pool(workers) as ex:
             for fu in as_completed([ex.submit(_case_worker, j) for j in jobs]):
                 out.append(fu.result())
                 report(out[-1])

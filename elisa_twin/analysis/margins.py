@@ -198,8 +198,7 @@ def _run_tones(rig: Rig, force: float, closed: bool, freqs: np.ndarray, amps: np
     if workers <= 1 or len(tones) < 2:
         res = _tone_worker(rig, force, closed, tones, exc)
     else:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
+        from ..sweep import process_pool
         # balance by simulated time: deal the tones out longest first
         cost = [sum(tone_periods(f, exc.settle_periods, exc.settle_min, exc.periods, exc.measure_min)) / f
                 for _, f, _ in tones]
@@ -209,7 +208,7 @@ def _run_tones(rig: Rig, force: float, closed: bool, freqs: np.ndarray, amps: np
             j = int(np.argmin(load))
             chunks[j].append(tones[k])
             load[j] += cost[k]
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as ex:
+        with process_pool(workers) as ex:
             futs = [ex.submit(_tone_worker, rig, force, closed, c, exc) for c in chunks if c]
             res = [r for fu in futs for r in fu.result()]
     return sorted(res, key=lambda r: r[0])

@@ -163,9 +163,8 @@ class _Runs:
         self.jobs, self.progress, self.futures, self.pool = jobs, progress, {}, None
         self.started = {}
         if parallel and jobs:
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor
-            self.pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+            from ..sweep import process_pool
+            self.pool = process_pool(1)
             for key, (scenario, sets, out) in jobs.items():
                 self.futures[key] = self.pool.submit(_scenario_worker, scenario, sets, str(out))
                 self.futures[key].add_done_callback(lambda fu, key=key: self._done(key, fu))

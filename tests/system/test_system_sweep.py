@@ -169,6 +169,33 @@ def test_the_workers_of_a_killed_sweep_end_with_it(busy_sweep):
     assert _gone_within(children, 5.0) == []
 
 
+def test_the_workers_of_a_killed_analysis_end_with_it(tmp_path):
+    """The analyses' pools are the sweeps' (sweep.process_pool): `analyze closed-loop --workers 2` killed
+    with SIGKILL while both workers run cases leaves no worker behind."""
+    if not sys.platform.startswith("linux"):
+        pytest.skip("reads /proc")
+    with open(tmp_path / "stderr.txt", "w") as err:
+        proc = subprocess.Popen([sys.executable, "-m", "elisa_twin.cli", "analyze", "closed-loop", "--amplitudes",
+                                 "5kN,10kN", "--freqs", "0.2,0.3", "--workers", "2", "--out", str(tmp_path / "cl")],
+                                stdout=subprocess.DEVNULL, stderr=err)
+    children: dict[int, int] = {}
+    try:
+        deadline = time.time() + 60
+        while len(_workers(children)) < 2 and time.time() < deadline and proc.poll() is None:
+            time.sleep(0.1)
+            children = _children(proc.pid)
+        assert len(_workers(children)) == 2, "the analysis did not start its two workers"
+        while any(_cpu_seconds(w) < 4.0 for w in _workers(children)) and time.time() < deadline + 60:
+            time.sleep(0.1)
+        assert proc.poll() is None, "the analysis ended before it was killed"
+        proc.kill()
+        proc.wait()
+        assert _gone_within(children, 5.0) == []
+    finally:
+        proc.kill()
+        _gone_within(children, 0.0)
+
+
 def test_sigterm_stops_the_sweep_and_its_workers_cleanly(busy_sweep, tmp_path):
     proc, out, children = busy_sweep
     proc.terminate()
