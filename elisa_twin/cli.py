@@ -1,6 +1,7 @@
 """`elisa-twin`: run scenarios, list what ships, check data files, benchmark.
 
     elisa-twin run SCENARIO [--out DIR] [--set KEY=VALUE ...] [--duration T] [--no-rerun] [--quiet]
+                   [--inner-loop auto|compiled|python]
     elisa-twin list
     elisa-twin check FILE [FILE ...]
     elisa-twin bench [--duration T] [--repeat N] [--sweep [--cases N]] [--json] [--out bench.json]
@@ -80,7 +81,7 @@ def _cmd_run(args) -> int:
     if args.rerun_connect is not None or args.rerun_spawn:
         live = {"connect": args.rerun_connect or None, "spawn": args.rerun_spawn}
     summary = run_scenario(args.scenario, out, sets=sets, duration=duration, rerun=not args.no_rerun,
-                           progress=not args.quiet, camera=args.camera_frames, live=live)
+                           progress=not args.quiet, camera=args.camera_frames, live=live, inner_loop=args.inner_loop)
     if not args.quiet:
         keys = ("sim_time_s", "wall_time_s", "realtime_factor", "peak_force_hla_n", "peak_tire_force_n",
                 "force_tracking_rms_n", "stopping_time_s", "stopping_distance_m")
@@ -278,6 +279,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--duration", help="simulated time, e.g. 5 or \"5 s\" (default: the scenario's)")
     r.add_argument("--no-rerun", action="store_true", help="do not write recording.rrd")
     r.add_argument("--quiet", action="store_true", help="no progress line, no summary print")
+    r.add_argument("--inner-loop", choices=("auto", "compiled", "python"), default="auto",
+                   help="base steps in the compiled loop (auto, compiled) or the Python reference loop: "
+                        "bit-identical, ~2x slower (loop.py, compiled_loop.py)")
     r.add_argument("--rerun-connect", nargs="?", const="127.0.0.1:9876", metavar="ADDR",
                    help="stream live to a running rerun viewer (default 127.0.0.1:9876)")
     r.add_argument("--rerun-spawn", action="store_true", help="start a rerun viewer and stream live to it")

@@ -51,7 +51,8 @@ from scipy.ndimage import binary_dilation, maximum_filter1d, minimum_filter1d
 from .errors import UserError
 from .params import read_toml
 
-TIMING_KEYS = {"wall_time_s", "realtime_factor", "versions", "machine"}
+#: summary keys that say how or where a run was computed, not what it computed: never compared
+TIMING_KEYS = {"wall_time_s", "realtime_factor", "inner_loop", "versions", "machine"}
 
 
 @dataclass

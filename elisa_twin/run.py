@@ -135,6 +135,7 @@ def simulate(inputs: Inputs, duration: float | None = None, progress: bool = Tru
         "sim_time_s": result.sim_time,
         "wall_time_s": result.wall_time,
         "realtime_factor": result.sim_time / result.wall_time if result.wall_time > 0 else None,
+        "inner_loop": twin.last_inner_loop,
         "base_steps": result.steps,
         "base_step_s": inputs.rig.simulation.timestep,
         "params_sha256": inputs.sha256,
@@ -146,13 +147,14 @@ def simulate(inputs: Inputs, duration: float | None = None, progress: bool = Tru
 
 
 def run_scenario(scenario_ref, out: Path, sets=None, duration=None, rerun=True, progress=True,
-                 extra_summary: dict | None = None, camera: bool = False, live: dict | None = None) -> dict:
+                 extra_summary: dict | None = None, camera: bool = False, live: dict | None = None,
+                 inner_loop: str = "auto") -> dict:
     inputs = resolve_inputs(scenario_ref, sets)
     from .outputs import prepare_out_dir
     if Path.cwd().resolve().is_relative_to(Path(out).resolve()):
         raise UserError("is the working folder or holds it: choose another --out", file=str(out))
     prepare_out_dir(Path(out))          # refuse a bad --out before spending time simulating
-    twin, result, summary = simulate(inputs, duration, progress, live=live)
+    twin, result, summary = simulate(inputs, duration, progress, live=live, inner_loop=inner_loop)
     summary.update(extra_summary or {})
     write_run(Path(out), result, summary, inputs.resolved, model=twin.model, rerun=rerun,
               recording_id=f"{inputs.scenario.name}-{inputs.sha256[:12]}", camera=camera)

@@ -252,3 +252,18 @@ def test_the_kernel_refuses_to_record_past_its_table(monkeypatch):
     args[2][C.IN_N_STEPS] = 10 ** 6                  # go on past the run's end
     with pytest.raises(IndexError, match="recorded rows"):
         original(False, 50, *args)
+
+
+def test_the_cli_runs_either_loop_to_the_same_bytes(tmp_path):
+    """`elisa-twin run --inner-loop python|compiled`: the same signals.parquet, byte for byte; the summary says
+    which loop ran (and `compare` does not count it as a difference)."""
+    import json
+
+    from elisa_twin.cli import main
+    for loop in ("python", "compiled"):
+        assert main(["run", "sine-5kN-2Hz", "--duration", "0.3", "--no-rerun", "--quiet", "--inner-loop", loop,
+                     "--out", str(tmp_path / loop)]) == 0
+        assert json.loads((tmp_path / loop / "summary.json").read_text())["inner_loop"] == loop
+    assert (tmp_path / "python" / "signals.parquet").read_bytes() == (tmp_path / "compiled" / "signals.parquet").read_bytes()
+    assert main(["compare", str(tmp_path / "python"), str(tmp_path / "compiled")]) == 0
+    assert main(["run", "sine-5kN-2Hz", "--inner-loop", "fast"]) == 2
