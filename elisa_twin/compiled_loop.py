@@ -46,7 +46,7 @@ IndexError here instead. numba keys a cached function on its own file only, so a
 it calls (plant.py, test_article/, actuators/) it would run stale code: actuators/numba_cache.py keeps
 the whole cache in a folder named by a digest of all the sources, so an edit anywhere starts a fresh one;
 the bit-identity tests against the Python loop would catch a stale kernel too. The record columns are
-written by index here as in the Python loop (loop.SIGNALS order); the goldens name them.
+addressed by name in loop.py (PLANT_SIGNALS, _TICK_HELD, the IN_C_* slots) and passed in as indices.
 
 What runs here: both load actuators (electro-hydraulic, ideal), both brakes (E-brake, ideal), every
 fault kind (the HLA's act at the tick through hla.p and u_valve; ema_unpowered through the force
@@ -94,7 +94,8 @@ from . import plant as P
 # ---- ints: sizes, indices and the rates -------------------------------------------------------------
 (IN_N_STEPS, IN_N_CTRL, IN_N_REC, IN_N_POSE, IN_HLA_KIND, IN_HLA_NSUB, IN_BRAKE_KIND, IN_BRAKE_NSUB,
  IN_SLIP_TENDON, IN_SLIP_WRAP, IN_C_JOINT, IN_FLY_QADR, IN_C_HLA, IN_N_HLA, IN_C_BRAKE, IN_N_BRAKE,
- IN_N) = range(17)
+ IN_C_TIME, IN_C_FORCE_HLA, IN_C_BRAKE_TORQUE,  # record columns (loop.SIGNALS order, by name in loop.py)
+ IN_N) = range(20)
 HLA_ELECTROHYDRAULIC, HLA_IDEAL = 0, 1
 BRAKE_ELECTROMECHANICAL, BRAKE_IDEAL = 0, 1
 
@@ -157,7 +158,7 @@ def _hold_jammed(ema_states, jam, jam_frozen):
 
 @njit(cache=True)
 def run_block(begin, k, step_fns, mj_addr, ints, io, dt,
-              qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, rig_p, sa_p, tire_p, out,
+              qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, rig_p, sa_p, tire_p, out, plant_cols,
               sens_p, sens, hla_state, hla_p, hla_out,
               ema_states, stack_state, f_cmds, p_ema, p_stack, brk_out, jam, jam_frozen,
               rows, held_cols, held_vals, xpos, xquat, body_ids, pos, quat, pose_t, counters):
@@ -184,6 +185,9 @@ def run_block(begin, k, step_fns, mj_addr, ints, io, dt,
     slip_tendon = ints[IN_SLIP_TENDON]
     slip_wrap = ints[IN_SLIP_WRAP]
     c_joint = ints[IN_C_JOINT]
+    c_time = ints[IN_C_TIME]
+    c_force_hla = ints[IN_C_FORCE_HLA]
+    c_brake_torque = ints[IN_C_BRAKE_TORQUE]
     fly_qadr = ints[IN_FLY_QADR]
     c_hla = ints[IN_C_HLA]
     n_hla = ints[IN_N_HLA]
@@ -253,33 +257,13 @@ def run_block(begin, k, step_fns, mj_addr, ints, io, dt,
             if row >= rows.shape[0]:                  # numba checks no bounds: never write past the table
                 raise IndexError("run_block: more recorded rows than the table holds")
             r = rows[row]
-            r[0] = k * dt
+            r[c_time] = k * dt
             for j in range(held_cols.shape[0]):
                 r[held_cols[j]] = held_vals[j]
-            r[3] = ctrl[i_hla]
-            r[4] = out[P.O_PLATFORM_Z]
-            r[5] = out[P.O_STROKE]
-            r[6] = out[P.O_FN]
-            r[7] = out[P.O_DRUM_SPEED]
-            r[8] = out[P.O_VDRUM]
-            r[9] = out[P.O_WHEEL_SPEED]
-            r[10] = out[P.O_SLIP]
-            r[11] = out[P.O_MU]
-            r[12] = -ctrl[i_brake]
-            r[15] = out[P.O_PLATFORM_V]
-            r[16] = out[P.O_HLA_STROKE]
-            r[17] = out[P.O_DELTA]
-            r[18] = out[P.O_FT]
-            r[19] = out[P.O_VWHEEL]
-            r[20] = out[P.O_REFF]
-            r[21] = out[P.O_FSA]
-            r[22] = out[P.O_FGAS]
-            r[23] = out[P.O_FHYD]
-            r[24] = out[P.O_FFRIC]
-            r[25] = out[P.O_STROKE_RATE]
-            r[27] = out[P.O_WHEEL_RR]
-            r[28] = out[P.O_DRUM_RR]
-            r[29] = out[P.O_LOAD_CELL]
+            r[c_force_hla] = ctrl[i_hla]
+            r[c_brake_torque] = -ctrl[i_brake]
+            for j in range(plant_cols.shape[0]):            # loop.PLANT_SIGNALS: (column, plant output)
+                r[plant_cols[j, 0]] = out[plant_cols[j, 1]]
             for j in range(7):
                 r[c_joint + j] = qpos[qadr[j]]
             r[c_joint + 7] = qpos[fly_qadr] if fly_qadr >= 0 else 0.0

@@ -76,6 +76,18 @@ JOINT_SIGNALS = {"q_cylinder_mount": "m", "q_rod_slide": "m", "q_platform_slide"
                  "q_shock_stroke": "m", "q_wheel_spin": "rad", "q_drum_spin": "rad", "q_flywheel_spin": "rad"}
 SIGNALS.update(JOINT_SIGNALS)
 _COL = {name: i for i, name in enumerate(SIGNALS)}
+#: recorded signals that are plant-kernel outputs (plant.py O_*), copied every recorded step by both loops
+PLANT_SIGNALS = {
+    "platform_z": P.O_PLATFORM_Z, "shock_stroke": P.O_STROKE, "tire_force": P.O_FN, "drum_speed": P.O_DRUM_SPEED,
+    "drum_tip_speed": P.O_VDRUM, "wheel_speed": P.O_WHEEL_SPEED, "slip": P.O_SLIP, "mu": P.O_MU,
+    "platform_v": P.O_PLATFORM_V, "hla_stroke": P.O_HLA_STROKE, "tire_deflection": P.O_DELTA,
+    "traction_force": P.O_FT, "wheel_tip_speed": P.O_VWHEEL, "effective_radius": P.O_REFF,
+    "shock_force": P.O_FSA, "shock_gas_force": P.O_FGAS, "shock_hydraulic_force": P.O_FHYD,
+    "shock_friction_force": P.O_FFRIC, "shock_stroke_rate": P.O_STROKE_RATE,
+    "wheel_rolling_resistance": P.O_WHEEL_RR, "drum_rolling_resistance": P.O_DRUM_RR,
+    "load_cell_force": P.O_LOAD_CELL}
+#: (record column, plant output) of PLANT_SIGNALS
+_PLANT_COLS = np.array([(_COL[name], o) for name, o in PLANT_SIGNALS.items()], dtype=np.int64)
 #: the loop's own signals set at the controller tick and held between ticks, in the order of the tick's values
 _TICK_HELD = ("phase", "force_cmd", "brake_cmd", "z_ref", "drum_motor_torque", "antiskid_cmd", "fault_active",
               "protection_trip")
@@ -342,6 +354,8 @@ class Twin:
         ints[C.IN_BRAKE_NSUB] = brake.n_sub if ebrake else 0
         ints[C.IN_SLIP_TENDON], ints[C.IN_SLIP_WRAP] = a.tire_slip_tendon, a.tire_slip_wrap
         ints[C.IN_C_JOINT] = _COL["q_cylinder_mount"]
+        ints[C.IN_C_TIME], ints[C.IN_C_FORCE_HLA], ints[C.IN_C_BRAKE_TORQUE] = (_COL["time"], _COL["force_hla"],
+                                                                               _COL["brake_torque"])
         ints[C.IN_FLY_QADR] = a.flywheel_qpos
         ints[C.IN_C_HLA], ints[C.IN_N_HLA], ints[C.IN_C_BRAKE], ints[C.IN_N_BRAKE] = c_hla, n_hla, c_brake, n_brake
         io = np.zeros(C.IO_N)
@@ -382,7 +396,7 @@ class Twin:
         step_fns = np.array(C.mj_step_addresses(), dtype=np.int64)
         mj_addr = np.array([m._address, d._address], dtype=np.int64)
         kernel_args = (step_fns, mj_addr, ints, io, dt, d.qpos, d.qvel, d.ctrl, a.qpos_adr, a.dof_adr, a.ctrl_adr,
-                       m.tendon_damping, m.wrap_prm, rig_p, self.sa_p, self.tire_p, out, sens_p, sens, hla_state,
+                       m.tendon_damping, m.wrap_prm, rig_p, self.sa_p, self.tire_p, out, _PLANT_COLS, sens_p, sens, hla_state,
                        hla_p, hla_out, ema_states, stack_state, f_cmds, p_ema, p_stack, brk_out, jam, jam_frozen,
                        rows, held_cols, held_vals, d.xpos, d.xquat, body_ids, pos, quat, pose_t, counters)
         c_w = self.rig.wheel.bearing_damping
@@ -579,39 +593,13 @@ class Twin:
 
                 if k % n_rec == 0:
                     r = rows[row]
-                    r[0] = t
-                    r[1] = cmd.phase
-                    r[2] = cmd.force_cmd
-                    r[3] = ctrl[i_hla]
-                    r[4] = out[P.O_PLATFORM_Z]
-                    r[5] = out[P.O_STROKE]
-                    r[6] = out[P.O_FN]
-                    r[7] = out[P.O_DRUM_SPEED]
-                    r[8] = out[P.O_VDRUM]
-                    r[9] = out[P.O_WHEEL_SPEED]
-                    r[10] = out[P.O_SLIP]
-                    r[11] = out[P.O_MU]
-                    r[12] = -ctrl[i_brake]
-                    r[13] = cmd.brake_cmd
-                    r[14] = cmd.z_ref
-                    r[15] = out[P.O_PLATFORM_V]
-                    r[16] = out[P.O_HLA_STROKE]
-                    r[17] = out[P.O_DELTA]
-                    r[18] = out[P.O_FT]
-                    r[19] = out[P.O_VWHEEL]
-                    r[20] = out[P.O_REFF]
-                    r[21] = out[P.O_FSA]
-                    r[22] = out[P.O_FGAS]
-                    r[23] = out[P.O_FHYD]
-                    r[24] = out[P.O_FFRIC]
-                    r[25] = out[P.O_STROKE_RATE]
-                    r[26] = motor_torque
-                    r[27] = out[P.O_WHEEL_RR]
-                    r[28] = out[P.O_DRUM_RR]
-                    r[29] = out[P.O_LOAD_CELL]
-                    r[30] = antiskid.factor
-                    r[31] = faults.count
-                    r[32] = prot.code if prot is not None else 0
+                    r[_COL["time"]] = t
+                    r[_COL["force_hla"]] = ctrl[i_hla]
+                    r[_COL["brake_torque"]] = -ctrl[i_brake]
+                    r[_PLANT_COLS[:, 0]] = out[_PLANT_COLS[:, 1]]
+                    r[[_COL[n] for n in _TICK_HELD]] = [cmd.phase, cmd.force_cmd, cmd.brake_cmd, cmd.z_ref,
+                                                        motor_torque, antiskid.factor, faults.count,
+                                                        prot.code if prot is not None else 0]
                     r[c_joint:c_joint + 7] = qpos[qadr]
                     r[c_joint + 7] = qpos[joint_qadr[7]] if has_fly else 0.0
                     if n_hla:

@@ -246,7 +246,9 @@ def test_the_kernel_refuses_to_record_past_its_table(monkeypatch):
     inputs = resolve_inputs("sine-5kN-2Hz")
     Twin(inputs.rig, inputs.scenario).run(duration=0.005, progress=False)
     args = captured["args"]
-    rows, counters = args[30], args[-1]
+    import inspect
+    names = list(inspect.signature(original.py_func).parameters)[2:]     # after begin, k
+    rows, counters = args[names.index("rows")], args[names.index("counters")]
     assert rows.ndim == 2 and counters.shape == (C.CN_N,)
     counters[C.CN_ROW] = rows.shape[0]
     args[2][C.IN_N_STEPS] = 10 ** 6                  # go on past the run's end
