@@ -404,7 +404,6 @@ class Twin:
         motor_torque = 0.0
         gen_values = (operator.itemgetter(*gen_names) if len(gen_names) > 1 else
                       (lambda v: (v[gen_names[0]],)) if gen_names else None)
-        O = P
         k = C.run_block(True, 0, *kernel_args)
         while True:
             row, prow, status = counters.tolist()
@@ -430,19 +429,8 @@ class Twin:
                 break
             t = k * dt                                   # the controller tick, as in the Python loop
             o = out.tolist()                             # the plant's outputs at step k (floats)
-            meas.wheel_speed = o[O.O_WHEEL_SPEED]
-            meas.wheel_other_torque = o[O.O_FT] * o[O.O_REFF] + o[O.O_WHEEL_RR] - c_w * meas.wheel_speed
-            meas.hla_stroke = o[O.O_HLA_STROKE]
-            meas.hla_stroke_rate = o[O.O_HLA_STROKE_RATE]
-            meas.load_cell_force = o[O.O_LOAD_CELL]
-            meas.t = t
-            meas.force_hla = hla.force
-            meas.platform_z = o[O.O_PLATFORM_Z]
-            meas.platform_v = o[O.O_PLATFORM_V]
-            meas.tire_force = o[O.O_FN]
-            meas.drum_speed = o[O.O_DRUM_SPEED]
-            meas.drum_tip_speed = o[O.O_VDRUM]
-            meas.slip = o[O.O_SLIP]
+            meas.read_base_step(o, c_w)
+            meas.read_tick(t, o, hla.force)
             motor_torque = self._controller_tick(t, meas)
             # the held commands and record values for the compiled steps up to the next tick
             io[C.IO_MOTOR] = motor_torque
@@ -572,20 +560,9 @@ class Twin:
                 mujoco.mj_step1(m, d)
                 P.plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, slip_tendon, slip_wrap,
                              rig_p, sa_p, tire_p, x_rw, x_rw_dot, out)
-                meas.wheel_speed = out[P.O_WHEEL_SPEED]     # read by the actuators every base step
-                meas.wheel_other_torque = out[P.O_FT] * out[P.O_REFF] + out[P.O_WHEEL_RR] - c_w * meas.wheel_speed
-                meas.hla_stroke = out[P.O_HLA_STROKE]
-                meas.hla_stroke_rate = out[P.O_HLA_STROKE_RATE]
-                meas.load_cell_force = out[P.O_LOAD_CELL]
+                meas.read_base_step(out, c_w)                # read by the actuators every base step
                 if k % n_ctrl == 0:                          # the rest is sampled by the RT computer
-                    meas.t = t
-                    meas.force_hla = hla.force
-                    meas.platform_z = out[P.O_PLATFORM_Z]
-                    meas.platform_v = out[P.O_PLATFORM_V]
-                    meas.tire_force = out[P.O_FN]
-                    meas.drum_speed = out[P.O_DRUM_SPEED]
-                    meas.drum_tip_speed = out[P.O_VDRUM]
-                    meas.slip = out[P.O_SLIP]
+                    meas.read_tick(t, out, hla.force)
                     motor_torque = self._controller_tick(t, meas)
                 ctrl[i_hla] = hla.step(dt, meas)
                 ctrl[i_brake] = brake.step(dt, meas)
