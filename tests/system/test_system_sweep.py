@@ -131,35 +131,45 @@ def _workers(children: dict[int, int]) -> list[int]:
     return [pid for pid in children if b"--multiprocessing-fork" in cmdline(pid)]
 
 
-@pytest.fixture
-def busy_sweep(tmp_path):
-    """A `--workers 2` sweep subprocess of long cases, once both workers have started one: (the process, its
-    output folder, its children: the two workers and multiprocessing's resource tracker). Its stderr goes to
-    tmp_path / "stderr.txt" (a pipe would stay open, and a read block, as long as an orphaned worker lives).
-    Whatever the test, nothing of it is left running afterwards."""
+@contextlib.contextmanager
+def _busy(argv: list[str], stderr_path: Path):
+    """A CLI subprocess whose pool runs two workers, once both have started work: (the process, its children:
+    the two workers and multiprocessing's resource tracker). Its stderr goes to stderr_path (a pipe would stay
+    open, and a read block, as long as an orphaned worker lives). Nothing of it is left running afterwards."""
     if not sys.platform.startswith("linux"):
         pytest.skip("reads /proc")
-    path = _write(tmp_path, SWEEP.replace('"0.6 s"', '"20 s"'))
-    out = tmp_path / "out"
-    with open(tmp_path / "stderr.txt", "w") as err:
-        proc = subprocess.Popen([sys.executable, "-m", "elisa_twin.cli", "sweep", str(path), "--out", str(out),
-                                 "--workers", "2", "--quiet"], stdout=subprocess.DEVNULL, stderr=err)
+    with open(stderr_path, "w") as err:
+        proc = subprocess.Popen([sys.executable, "-m", "elisa_twin.cli", *argv], stdout=subprocess.DEVNULL, stderr=err)
     children: dict[int, int] = {}
     try:
         deadline = time.time() + 60
         while len(_workers(children)) < 2 and time.time() < deadline and proc.poll() is None:
             time.sleep(0.1)
             children = _children(proc.pid)
-        assert len(_workers(children)) == 2, "the sweep did not start its two workers"
+        assert len(_workers(children)) == 2, f"{argv[0]} did not start its two workers"
         # they import, run the pool initializer (the parent-death signal) and start their first case: wait for
         # CPU time, not wall time (a loaded machine took > 2 s to get there, and the kill found them unarmed)
         while any(_cpu_seconds(w) < 4.0 for w in _workers(children)) and time.time() < deadline + 60:
             time.sleep(0.1)
-        yield proc, out, children
+        assert proc.poll() is None, f"{argv[0]} ended before the test could act on it"
+        yield proc, children
     finally:
         proc.kill()
         proc.wait()
         _gone_within(children, 0.0)
+
+
+@pytest.fixture
+def busy_sweep(tmp_path):
+    """A `--workers 2` sweep subprocess of long cases, once both workers have started one: (the process, its
+    output folder, its children: the two workers and multiprocessing's resource tracker). Its stderr goes to
+    tmp_path / "stderr.txt" (a pipe would stay open, and a read block, as long as an orphaned worker lives).
+    Whatever the test, nothing of it is left running afterwards."""
+    path = _write(tmp_path, SWEEP.replace('"0.6 s"', '"20 s"'))
+    out = tmp_path / "out"
+    with _busy(["sweep", str(path), "--out", str(out), "--workers", "2", "--quiet"], tmp_path / "stderr.txt") as (
+            proc, children):
+        yield proc, out, children
 
 
 def test_the_workers_of_a_killed_sweep_end_with_it(busy_sweep):
@@ -172,28 +182,12 @@ def test_the_workers_of_a_killed_sweep_end_with_it(busy_sweep):
 def test_the_workers_of_a_killed_analysis_end_with_it(tmp_path):
     """The analyses' pools are the sweeps' (sweep.process_pool): `analyze closed-loop --workers 2` killed
     with SIGKILL while both workers run cases leaves no worker behind."""
-    if not sys.platform.startswith("linux"):
-        pytest.skip("reads /proc")
-    with open(tmp_path / "stderr.txt", "w") as err:
-        proc = subprocess.Popen([sys.executable, "-m", "elisa_twin.cli", "analyze", "closed-loop", "--amplitudes",
-                                 "5kN,10kN", "--freqs", "0.2,0.3", "--workers", "2", "--out", str(tmp_path / "cl")],
-                                stdout=subprocess.DEVNULL, stderr=err)
-    children: dict[int, int] = {}
-    try:
-        deadline = time.time() + 60
-        while len(_workers(children)) < 2 and time.time() < deadline and proc.poll() is None:
-            time.sleep(0.1)
-            children = _children(proc.pid)
-        assert len(_workers(children)) == 2, "the analysis did not start its two workers"
-        while any(_cpu_seconds(w) < 4.0 for w in _workers(children)) and time.time() < deadline + 60:
-            time.sleep(0.1)
-        assert proc.poll() is None, "the analysis ended before it was killed"
+    argv = ["analyze", "closed-loop", "--amplitudes", "5kN,10kN", "--freqs", "0.2,0.3", "--workers", "2",
+            "--out", str(tmp_path / "cl")]
+    with _busy(argv, tmp_path / "stderr.txt") as (proc, children):
         proc.kill()
         proc.wait()
         assert _gone_within(children, 5.0) == []
-    finally:
-        proc.kill()
-        _gone_within(children, 0.0)
 
 
 def test_sigterm_stops_the_sweep_and_its_workers_cleanly(busy_sweep, tmp_path):
