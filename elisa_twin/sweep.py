@@ -46,7 +46,7 @@ import sys
 import threading
 import time
 import traceback
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
 from pathlib import Path
@@ -243,6 +243,19 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
 
 #: one thread per worker process: n workers on n cores, no oversubscription from numba's or BLAS's pools
 _SINGLE_THREAD = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+class InProcessExecutor(Executor):
+    """Runs each submitted case at once in this process, one after the other: `sweep(..., executor=
+    InProcessExecutor())` for debugging a case or in tests (a process pool costs seconds to start)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # noqa: BLE001 - handed to the sweep as a pool would
+            future.set_exception(exc)
+        return future
 
 
 def make_executor(workers: int | None, cluster: str | None):

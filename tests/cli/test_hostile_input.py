@@ -16,7 +16,6 @@ import os
 import tempfile
 import tomllib
 import warnings
-from concurrent.futures import Executor, Future
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -28,6 +27,7 @@ from hypothesis import strategies as st
 from elisa_twin.cli import main
 from elisa_twin.params import flatten, load_rig
 from elisa_twin.paths import DATA_DIR, RIGS_DIR, SCENARIOS_DIR
+from elisa_twin.sweep import InProcessExecutor
 
 DURATION = "0.01"                                   # s: a valid run costs ~0.25 s in-process
 RUN = ["--duration", DURATION, "--no-rerun", "--quiet"]
@@ -426,18 +426,6 @@ def test_runway_csv_profiles(content, capfd):
 
 # ---- sweep files: `sweep FILE [--workers N]` --------------------------------------------------------------
 
-class InProcess(Executor):
-    """The sweep's cases run here, one after the other (a process pool costs seconds per example)."""
-
-    def submit(self, fn, /, *args, **kwargs):
-        future = Future()
-        try:
-            future.set_result(fn(*args, **kwargs))
-        except BaseException as exc:  # noqa: BLE001 - handed to the sweep as a pool would
-            future.set_exception(exc)
-        return future
-
-
 SWEEP_KEYS = KEYS.filter(lambda k: k not in ("simulation.timestep", "scenario.duration"))
 SWEEP_VALUES = st.one_of(TOML_LEAVES, st.sampled_from([300, 350.0, "1.2 MN/m", "2 kg", -1, math.nan, "ideal"]))
 SHORT_SCENARIO = tomli_w.dumps({**SINE_DOC, "duration": "0.01 s"})
@@ -550,7 +538,7 @@ def n_cases(doc: dict) -> int:
 def test_sweep_files(doc, workers, capfd, monkeypatch):
     assume(n_cases(doc) <= 4)
     monkeypatch.setattr(importlib.import_module("elisa_twin.sweep"), "make_executor",
-                        lambda workers, cluster: (InProcess(), lambda abort=False: None))
+                        lambda workers, cluster: (InProcessExecutor(), lambda abort=False: None))
     with sandbox() as folder:
         (folder / "short.toml").write_text(SHORT_SCENARIO)
         path = folder / "sweep.toml"

@@ -7,7 +7,6 @@ the choice and its fallback; several twins in one process (interleaved, threads,
 from __future__ import annotations
 
 import threading
-from concurrent.futures import Executor, Future
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -15,6 +14,7 @@ import pytest
 
 from elisa_twin.loop import Twin
 from elisa_twin.run import resolve_inputs
+from elisa_twin.sweep import InProcessExecutor
 
 
 def _run(scenario, duration, sets=None, inner_loop="auto", on_block=None):
@@ -153,23 +153,11 @@ def test_a_reused_python_loop_twin_repeats_its_run():
     assert_same_run(twin.run(duration=2.0, progress=False), first)
 
 
-class InProcess(Executor):
-    """The sweep's cases run here, one after the other."""
-
-    def submit(self, fn, /, *args, **kwargs):
-        future = Future()
-        try:
-            future.set_result(fn(*args, **kwargs))
-        except BaseException as exc:  # noqa: BLE001 - handed to the sweep as a pool would
-            future.set_exception(exc)
-        return future
-
-
 def test_in_process_sweep_cases_equal_the_python_loop(tmp_path):
     from elisa_twin.sweep import sweep
     path = tmp_path / "sw.toml"
     path.write_text('scenario = "sine-5kN-2Hz"\nduration = "0.3 s"\n[grid]\n"tire.stiffness" = ["1.2 MN/m", "1.6 MN/m"]\n')
-    sweep(path, tmp_path / "out", executor=InProcess(), progress=False)
+    sweep(path, tmp_path / "out", executor=InProcessExecutor(), progress=False)
     cases = sorted((tmp_path / "out" / "cases").iterdir())
     assert len(cases) == 2
     for case, k in zip(cases, ("1.2 MN/m", "1.6 MN/m")):
