@@ -10,7 +10,8 @@
     elisa-twin analyze capability --closed-loop CLOSED_LOOP.json [--speed 60] [--demand envelope|reference]
                                   [--saturation-limit none|FRACTION]
                                   [--mass-factor F] [--out DIR]
-    elisa-twin analyze envelope-runs --capability CAPABILITY.json [--points X0:L0,...] [--out DIR] [--workers N]
+    elisa-twin analyze envelope-runs --capability CAPABILITY.json [--points X0:L0,...] [--deceleration braking|quasi-steady]
+                                     [--out DIR] [--workers N]
     elisa-twin analyze tracking RUN_DIR --speeds LO,HI [--band F1,F2] [--measured NAME] [--json]
 
 Forces accept plain newtons or units (`30kN`, `"30 kN"`); `--amplitudes` is a comma list whose
@@ -279,6 +280,9 @@ def main_analyze(argv: list[str]) -> int:
                     description="the capability envelope checked in the time domain: sinusoidal runways braking from 60 m/s")
         p.add_argument("--capability", required=True, help="capability.json of `analyze capability`")
         p.add_argument("--points", help="X0:L0 pairs in mm:m, e.g. 6:10,20:35.9 (default: 3 inside, 2 outside)")
+        p.add_argument("--deceleration", choices=("braking", "quasi-steady"), default="braking",
+                       help="braking: 2500 N m, ~0.37 g (Fig. 17); quasi-steady: 250 N m, ~0.06 g, the leg resonance "
+                            "reaches the steady state the envelope's demand assumes")
         p.add_argument("--out", default="runs/envelope-runs")
         p.add_argument("--workers", type=int, default=2)
         a = p.parse_args(rest)
@@ -292,7 +296,7 @@ def main_analyze(argv: list[str]) -> int:
             if not all(math.isfinite(x) and math.isfinite(y) and x > 0 and y > 0 for x, y in points):
                 raise UserError("X0 and L0 must be positive", key="--points")
         doc = analyze_envelope_runs(cap, Path(a.out), points=points, workers=_workers(a.workers),
-                                    progress=lambda m: print(m, file=sys.stderr))
+                                    progress=lambda m: print(m, file=sys.stderr), deceleration=a.deceleration)
         print(f"wrote {a.out}/ (envelope_runs.json, .csv, .png, runs/)")
         for q in doc["points"]:
             print(f"  {q['x0_m'] * 1e3:5.1f} mm / {q['pitch_m']:6.2f} m: {'inside ' if q['inside_envelope'] else 'outside'} "

@@ -9,6 +9,13 @@ prediction, point by point, with the same criterion:
   from t = 5 s, E-brake from 6 s after touchdown, through the leg resonance to standstill) with its
   sinusoid replaced by X0, L0 (a scenario variant file `base = "irregular-5mm-10m-60"`, written beside
   the runs so that each can be rerun with `elisa-twin run FILE`);
+- the deceleration (`DECELERATIONS`): "braking", the scenario's 2500 N m (~0.37 g, the paper's Fig. 17
+  test), or "quasi-steady", 250 N m (~0.06 g with the rolling resistance). The envelope's demand is the
+  steady-state response of the aircraft on its gear (gear_response.py), and the leg resonance (~2.3 Hz,
+  damping 0.08, build-up time 1 / (zeta omega) ~ 0.9 s) needs a slow sweep to reach it: measured for
+  6 mm / 10 m at 2.2-2.3 Hz, a command of ~9 kN while braking at 0.37 g, 13.9 kN at 0.06 g, 16.3 kN
+  coasting at 0.026 g, against the demand's 17 kN. So a braking run tests less than the envelope
+  claims; the quasi-steady run tests what it claims;
 - the figure: while the drum slows from v_max, the runway's frequency f = v / L0 sweeps from
   v_max / L0 down. The record is cut into frequency windows [f_k, 1.25 f_k] (speed windows
   [L0 f_k, 1.25 L0 f_k]) from `F_MIN` to v_max / L0; in each the gain and phase lag of the load-cell
@@ -45,6 +52,9 @@ F_MIN = 0.8                 # Hz, lowest window (below it the leg follows the ru
 WINDOW_RATIO = 1.25         # frequency ratio of one window
 MIN_FORCE = 500.0           # N, band-passed command amplitude below which a window tests nothing
 GAIN_LIMIT_DB = -3.0        # the envelope's criterion
+#: brake torque of the run [N m] per deceleration mode (None: the base scenario's ramp to 2500 N m)
+DECELERATIONS = {"braking": None, "quasi-steady": 250.0}
+QUASI_STEADY_DURATION = "200 s"   # 60 m/s to standstill at ~0.6 m/s^2 (98 s measured) with margin
 SATURATION = 0.999          # |valve command| at or above this counts as saturated
 
 
@@ -76,12 +86,19 @@ def default_points(cap: dict) -> list[tuple[float, float]]:
     return inside[:3] + outside[:2]
 
 
-def scenario_text(x0: float, pitch: float, name: str) -> str:
-    return (f'# {x0 * 1e3:g} mm / {pitch:g} m sinusoidal runway at 60 m/s (elisa_twin/analysis/envelope_runs.py)\n'
+def scenario_text(x0: float, pitch: float, name: str, deceleration: str = "braking") -> str:
+    torque = DECELERATIONS[deceleration]
+    text = (f'# {x0 * 1e3:g} mm / {pitch:g} m sinusoidal runway at 60 m/s (elisa_twin/analysis/envelope_runs.py)\n'
             f'base = "{BASE_SCENARIO}"\nname = "{name}"\n'
-            f'description = "envelope check: +-{x0 * 1e3:g} mm, {pitch:g} m pitch, braking from 60 m/s"\n\n'
-            f'[[aircraft_model.runway_elements]]\nkind = "sinusoid"\namplitude = "{x0} m"\n'
-            f'wavelength = "{pitch} m"\nstart_time = "5 s"\n')
+            f'description = "envelope check: +-{x0 * 1e3:g} mm, {pitch:g} m pitch, {deceleration} from 60 m/s"\n')
+    if torque is not None:
+        text += f'duration = "{QUASI_STEADY_DURATION}"\n'
+    text += (f'\n[[aircraft_model.runway_elements]]\nkind = "sinusoid"\namplitude = "{x0} m"\n'
+             f'wavelength = "{pitch} m"\nstart_time = "5 s"\n')
+    if torque is not None:
+        text += (f'\n[[brake_command]]\nkind = "ramp"\nanchor = "braking"\nduration = "0.5 s"\n'
+                 f'value = "{torque:g} N*m"\n')
+    return text
 
 
 def windows(pitch: float, v_max: float) -> list[tuple[float, float]]:
@@ -143,16 +160,19 @@ def _run_point(path: str, out_dir: str) -> dict:
     return {n: np.asarray(r[n]) for n in names} | {"_standstill": bool(r.summary.get("reached_standstill", False))}
 
 
-def analyze_envelope_runs(cap: dict, out_dir: str | Path, points=None, workers: int = 2, progress=None) -> dict:
+def analyze_envelope_runs(cap: dict, out_dir: str | Path, points=None, workers: int = 2, progress=None,
+                          deceleration: str = "braking") -> dict:
+    if deceleration not in DECELERATIONS:
+        raise ValueError(f"deceleration must be one of {', '.join(DECELERATIONS)}, got {deceleration!r}")
     out = Path(out_dir)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     pts = default_points(cap) if points is None else [tuple(map(float, p)) for p in points]
     v_max = float(cap["speed_mps"])
     jobs = []
     for x0, pitch in pts:
-        name = f"envelope-{x0 * 1e3:g}mm-{pitch:.3g}m"
+        name = f"envelope-{x0 * 1e3:g}mm-{pitch:.3g}m" + ("" if deceleration == "braking" else f"-{deceleration}")
         path = out / "runs" / f"{name}.toml"
-        path.write_text(scenario_text(x0, pitch, name))
+        path.write_text(scenario_text(x0, pitch, name, deceleration))
         jobs.append((x0, pitch, name, str(path), str(out / "runs" / name)))
     if workers > 1 and len(jobs) > 1:
         from ..sweep import process_pool
@@ -177,11 +197,12 @@ def analyze_envelope_runs(cap: dict, out_dir: str | Path, points=None, workers: 
                            "inside_envelope": inside, "agrees": j["reproduced"] == inside,
                            "reached_standstill": sig["_standstill"], "scenario": path, "run": run_dir,
                            "command": f"elisa-twin run {path}", **j})
-    doc = {"base_scenario": BASE_SCENARIO, "speed_mps": v_max, "criterion_db": GAIN_LIMIT_DB,
+    doc = {"base_scenario": BASE_SCENARIO, "deceleration": deceleration,
+           "brake_torque_n_m": DECELERATIONS[deceleration], "speed_mps": v_max, "criterion_db": GAIN_LIMIT_DB,
            "saturation_limit": cap.get("saturation_limit"),
            "window_ratio": WINDOW_RATIO, "min_force_n": MIN_FORCE, "points": doc_points,
            "contradictions": [p["name"] for p in doc_points if not p["agrees"]],
-           "method": "runs on sinusoidal runways from 60 m/s with braking; per frequency window the load-cell "
+           "method": f"runs on sinusoidal runways from 60 m/s, {deceleration}; per frequency window the load-cell "
                      "gain over the command (elisa_twin/analysis/envelope_runs.py)"}
     (out / "envelope_runs.json").write_text(json.dumps(doc, indent=2, default=float))
     with open(out / "envelope_runs.csv", "w") as fh:
@@ -212,7 +233,7 @@ def envelope_runs_figure(doc: dict):
     ax.axhline(doc["criterion_db"], color="k", lw=0.8)
     ax.set_xlabel("runway frequency f = v / L0 [Hz]")
     ax.set_ylabel("load-cell force / command [dB]")
-    ax.set_title("Envelope check in the time domain: braking from 60 m/s")
+    ax.set_title(f"Envelope check in the time domain: {doc.get('deceleration', 'braking')} from 60 m/s")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()

@@ -227,8 +227,9 @@ R4_TEMPLATE = [("R4", "shortest pitch reproducing 6 mm at every speed up to 60 m
                 R4_LMIN_20MM.text)]
 
 
-R4_RUNS_TEMPLATE = [("R4", "time-domain check of the envelope (analyze envelope-runs)", "the envelope's prediction",
-                     "agrees with the envelope")]
+def r4_runs_template(deceleration: str) -> list[tuple[str, str, str, str]]:
+    return [("R4", f"time-domain check of the envelope, {deceleration} (analyze envelope-runs)",
+             "the envelope's prediction", "agrees with the envelope")]
 
 
 def rows_r4_runs(doc: dict, command: str) -> list[Row]:
@@ -243,8 +244,8 @@ def rows_r4_runs(doc: dict, command: str) -> list[Row]:
                 f"largest lag {q['largest_lag_deg']:.0f} deg, valve saturated {q['valve_saturated_s']:.2f} s"
                 + ("" if sat is None or not math.isfinite(sat) else f" (at most {sat * 100:.0f} % of a window)")
                 + (", contact lost" if q["contact_lost"] else ""))
-        rows.append(Row("R4", f"time domain: {q['x0_m'] * 1e3:g} mm / {q['pitch_m']:.3g} m from 60 m/s ({where} the "
-                              f"envelope)", f"{'reproduced' if q['inside_envelope'] else 'not reproduced'} (the envelope)",
+        rows.append(Row("R4", f"time domain, {doc.get('deceleration', 'braking')}: {q['x0_m'] * 1e3:g} mm / "
+                              f"{q['pitch_m']:.3g} m from 60 m/s ({where} the envelope)", f"{'reproduced' if q['inside_envelope'] else 'not reproduced'} (the envelope)",
                         twin, "agrees with the envelope", PASS if q["agrees"] else FAIL,
                         f"{command} && {q['command']}", value=q["worst_gain_db"], unit="dB",
                         why=None if q["agrees"] else "the envelope from the closed-loop tests and the run disagree"))
@@ -485,5 +486,5 @@ def rows_r7(factor: float, run, base_run, cap: dict | None, base_cap: dict | Non
 
 __all__ = ["rows_r1", "rows_r2", "rows_r3", "rows_r4", "rows_r5", "rows_r6", "rows_r7", "r1_label",
            "r1_template", "r2_template",
-           "R3_TEMPLATE", "R4_TEMPLATE", "rows_r4_saturation", "r4_saturation_template", "R5_TEMPLATE", "r6_template", "r7_template", "disks_for_mass",
+           "R3_TEMPLATE", "R4_TEMPLATE", "r4_runs_template", "rows_r4_saturation", "r4_saturation_template", "R5_TEMPLATE", "r6_template", "r7_template", "disks_for_mass",
            "equivalent_mass", "min_pitch_for", "sinusoid_profile", "sinusoid_iri", "failed_rows", "SOURCE"]

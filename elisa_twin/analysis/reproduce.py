@@ -68,6 +68,7 @@ FIGURES = {
     "gear-response": "fig12_gear_response.png",
     "capability": "fig12-13_capability.png",
     "envelope-runs": "fig12-13_envelope_runs.png",
+    "envelope-runs-quasi-steady": "fig12-13_envelope_runs_quasi_steady.png",
     "landing": "fig14-15_landing.png",
     "irregular": "fig16-17_irregular.png",
     "mass": "fig18_mass_variants.png",
@@ -349,9 +350,11 @@ class _Reproduction:
         self.rows += P.rows_r4(a.doc, self.cmd_capability(), "; ".join(iri_cmds))
         return a.doc
 
-    def cmd_envelope_runs(self) -> str:
-        return (f"elisa-twin analyze envelope-runs --capability {self.d('capability/capability.json')} "
-                f"--out {self.d('envelope-runs')}")
+    def cmd_envelope_runs(self, deceleration: str = "braking") -> str:
+        sub, opt = ("envelope-runs", "") if deceleration == "braking" else \
+            (f"envelope-runs-{deceleration}", f" --deceleration {deceleration}")
+        return (f"elisa-twin analyze envelope-runs --capability {self.d('capability/capability.json')}{opt} "
+                f"--out {self.d(sub)}")
 
     def r4_saturation(self, cl_doc: dict):
         from .capability import analyze_capability
@@ -360,11 +363,12 @@ class _Reproduction:
         self.rows += P.rows_r4_saturation(doc, self.cmd_capability(saturation=True))
         return doc
 
-    def r4_runs(self, cap: dict):
+    def r4_runs(self, cap: dict, deceleration: str):
         from .envelope_runs import analyze_envelope_runs, envelope_runs_figure
-        doc = analyze_envelope_runs(cap, self.out / "envelope-runs", workers=self.workers)
-        self.figure("envelope-runs", envelope_runs_figure(doc))
-        self.rows += P.rows_r4_runs(doc, self.cmd_envelope_runs())
+        key = "envelope-runs" if deceleration == "braking" else f"envelope-runs-{deceleration}"
+        doc = analyze_envelope_runs(cap, self.out / key, workers=self.workers, deceleration=deceleration)
+        self.figure(key, envelope_runs_figure(doc))
+        self.rows += P.rows_r4_runs(doc, self.cmd_envelope_runs(deceleration))
         return doc
 
     def r5(self, runs: _Runs):
@@ -434,10 +438,13 @@ class _Reproduction:
                 self.rows += failed_rows(sat_template, self.cmd_capability(saturation=True), "R2's closed-loop tests failed")
             cap = self.docs.get("capability")
             if self.quick:
-                self.skip("R4 analyze envelope-runs", P.R4_RUNS_TEMPLATE, self.cmd_envelope_runs())
+                for dec in ("braking", "quasi-steady"):
+                    self.skip(f"R4 analyze envelope-runs ({dec})", P.r4_runs_template(dec), self.cmd_envelope_runs(dec))
             elif cap is not None:
-                self.docs["envelope-runs"] = self.step("R4 analyze envelope-runs", lambda: self.r4_runs(cap),
-                                                       P.R4_RUNS_TEMPLATE, self.cmd_envelope_runs())
+                for dec in ("braking", "quasi-steady"):
+                    self.docs[f"envelope-runs-{dec}"] = self.step(
+                        f"R4 analyze envelope-runs ({dec})", lambda dec=dec: self.r4_runs(cap, dec),
+                        P.r4_runs_template(dec), self.cmd_envelope_runs(dec))
             self.step("R5 run landing-dry-55", lambda: self.r5(runs), P.R5_TEMPLATE, self.cmd_run(None))
             if self.quick:
                 windows = [w for w, _, _ in P.R6_WINDOWS]

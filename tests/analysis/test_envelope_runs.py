@@ -98,3 +98,16 @@ def test_a_window_with_the_valve_saturated_fails_when_the_envelope_counts_satura
     failed = [w for w in strict["windows"] if w["tested"] and not w["passed"]]
     assert failed and all(w["valve_saturated_fraction"] > 0.05 and 2.9 <= w["f_lo_hz"] <= 4.0 for w in failed)
     assert strict["largest_window_saturation"] == pytest.approx(0.1, abs=0.02)
+
+
+def test_the_quasi_steady_variant_brakes_gently_for_longer(tmp_path):
+    """--deceleration quasi-steady: the same runway, the brake ramped to 250 N m (not 2500), a 200 s limit."""
+    from elisa_twin.api import load_scenario
+    path = tmp_path / "envelope-6mm-20m-quasi-steady.toml"
+    path.write_text(E.scenario_text(0.006, 20.0, "envelope-6mm-20m-quasi-steady", "quasi-steady"))
+    sc = load_scenario(path)
+    (b,) = sc.brake_command
+    b = b if isinstance(b, dict) else b.model_dump()
+    assert str(b["value"]).replace(" ", "") in ("250N*m", "250.0") and sc.duration == 200.0
+    with pytest.raises(ValueError, match="deceleration must be one of"):
+        E.analyze_envelope_runs({"speed_mps": 60.0}, tmp_path / "x", points=[(0.006, 20.0)], deceleration="fast")
