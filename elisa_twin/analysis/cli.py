@@ -275,7 +275,7 @@ def main_analyze(argv: list[str]) -> int:
                   f"   (paper {'10 m' if x0 < 0.01 else '35.9 m'})")
         return 0
     if what == "envelope-runs":
-        from .envelope_runs import analyze_envelope_runs
+        from .envelope_runs import MIN_FORCE, verdict, analyze_envelope_runs
         p = _Parser(prog="elisa-twin analyze envelope-runs",
                     description="the capability envelope checked in the time domain: sinusoidal runways braking from 60 m/s")
         p.add_argument("--capability", required=True, help="capability.json of `analyze capability`")
@@ -300,9 +300,11 @@ def main_analyze(argv: list[str]) -> int:
         print(f"wrote {a.out}/ (envelope_runs.json, .csv, .png, runs/)")
         for q in doc["points"]:
             print(f"  {q['x0_m'] * 1e3:5.1f} mm / {q['pitch_m']:6.2f} m: {'inside ' if q['inside_envelope'] else 'outside'} "
-                  f"the envelope, {'reproduced' if q['reproduced'] else 'NOT reproduced'} (worst gain "
+                  f"the envelope, {verdict(q['reproduced']).replace('not', 'NOT')} (worst gain "
                   f"{q['worst_gain_db']:+.2f} dB, largest lag {q['largest_lag_deg']:.0f} deg, valve saturated "
-                  f"{q['valve_saturated_s']:.2f} s){'' if q['agrees'] else '   <- contradicts the envelope'}")
+                  f"{q['valve_saturated_s']:.2f} s)"
+                  + {True: "", False: "   <- contradicts the envelope",
+                     None: f"   (no window with {MIN_FORCE:g} N of command: nothing tested)"}[q["agrees"]])
         return 0
     if what == "tracking":
         from .tracking import main_tracking

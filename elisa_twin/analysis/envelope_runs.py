@@ -144,7 +144,7 @@ def judge(signals, x0: float, pitch: float, v_max: float, saturation_limit: floa
     lag = max((abs(r["phase_lag_deg"]) for r in tested), default=math.nan)
     return {"windows": rows, "worst_gain_db": worst, "largest_deviation_db": dev, "largest_lag_deg": lag,
             "largest_window_saturation": max((r["valve_saturated_fraction"] for r in tested), default=math.nan),
-            "reproduced": bool(tested) and all(r["passed"] for r in tested),
+            "reproduced": all(r["passed"] for r in tested) if tested else None,    # None: no window tested
             "valve_saturated_s": float(np.count_nonzero(saturated) * T),
             "contact_lost": bool(np.any(loaded & (np.asarray(signals["tire_force"], float) <= 0.0))),
             "force_tracking_rms_n": float(np.sqrt(np.mean((np.asarray(signals["load_cell_force"])[loaded]
@@ -194,14 +194,16 @@ def analyze_envelope_runs(cap: dict, out_dir: str | Path, points=None, workers: 
         inside = inside_envelope(cap, x0, pitch)
         j = judge(sig, x0, pitch, v_max, cap.get("saturation_limit"))
         doc_points.append({"name": name, "x0_m": x0, "pitch_m": pitch, "top_frequency_hz": v_max / pitch,
-                           "inside_envelope": inside, "agrees": j["reproduced"] == inside,
+                           "inside_envelope": inside,
+                           "agrees": None if j["reproduced"] is None else j["reproduced"] == inside,
                            "reached_standstill": sig["_standstill"], "scenario": path, "run": run_dir,
                            "command": f"elisa-twin run {path}", **j})
     doc = {"base_scenario": BASE_SCENARIO, "deceleration": deceleration,
            "brake_torque_n_m": DECELERATIONS[deceleration], "speed_mps": v_max, "criterion_db": GAIN_LIMIT_DB,
            "saturation_limit": cap.get("saturation_limit"),
            "window_ratio": WINDOW_RATIO, "min_force_n": MIN_FORCE, "points": doc_points,
-           "contradictions": [p["name"] for p in doc_points if not p["agrees"]],
+           "contradictions": [p["name"] for p in doc_points if p["agrees"] is False],
+           "untested": [p["name"] for p in doc_points if p["agrees"] is None],
            "method": f"runs on sinusoidal runways from 60 m/s, {deceleration}; per frequency window the load-cell "
                      "gain over the command (elisa_twin/analysis/envelope_runs.py)"}
     (out / "envelope_runs.json").write_text(json.dumps(doc, indent=2, default=float))
@@ -220,6 +222,10 @@ def analyze_envelope_runs(cap: dict, out_dir: str | Path, points=None, workers: 
     return doc
 
 
+def verdict(reproduced) -> str:
+    return "untested" if reproduced is None else "reproduced" if reproduced else "not reproduced"
+
+
 def envelope_runs_figure(doc: dict):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8, 4.5))
@@ -229,7 +235,7 @@ def envelope_runs_figure(doc: dict):
         ls = "-" if p["inside_envelope"] else "--"
         ax.semilogx(f, [x["gain_db"] for x in w], ls, marker="o",
                     label=f"{p['x0_m'] * 1e3:g} mm / {p['pitch_m']:.3g} m ({'inside' if p['inside_envelope'] else 'outside'}"
-                          f", {'reproduced' if p['reproduced'] else 'not reproduced'})")
+                          f", {verdict(p['reproduced'])})")
     ax.axhline(doc["criterion_db"], color="k", lw=0.8)
     ax.set_xlabel("runway frequency f = v / L0 [Hz]")
     ax.set_ylabel("load-cell force / command [dB]")

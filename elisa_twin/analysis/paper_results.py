@@ -240,6 +240,12 @@ def rows_r4_runs(doc: dict, command: str) -> list[Row]:
     for q in doc["points"]:
         where = "inside" if q["inside_envelope"] else "outside"
         sat = q.get("largest_window_saturation")
+        if q["agrees"] is None:
+            rows.append(info_row("R4", f"time domain, {doc.get('deceleration', 'braking')}: {q['x0_m'] * 1e3:g} mm / "
+                                       f"{q['pitch_m']:.3g} m from 60 m/s ({where} the envelope)",
+                                 "the envelope's prediction", f"untested: no frequency window with "
+                                 f"{doc.get('min_force_n', 500):g} N of command", f"{command} && {q['command']}"))
+            continue
         twin = (f"{'reproduced' if q['reproduced'] else 'not reproduced'}: worst gain {q['worst_gain_db']:+.2f} dB, "
                 f"largest lag {q['largest_lag_deg']:.0f} deg, valve saturated {q['valve_saturated_s']:.2f} s"
                 + ("" if sat is None or not math.isfinite(sat) else f" (at most {sat * 100:.0f} % of a window)")

@@ -111,3 +111,14 @@ def test_the_quasi_steady_variant_brakes_gently_for_longer(tmp_path):
     assert str(b["value"]).replace(" ", "") in ("250N*m", "250.0") and sc.duration == 200.0
     with pytest.raises(ValueError, match="deceleration must be one of"):
         E.analyze_envelope_runs({"speed_mps": 60.0}, tmp_path / "x", points=[(0.006, 20.0)], deceleration="fast")
+
+
+def test_a_run_with_no_window_of_irregularity_force_is_untested_not_failed():
+    """A runway too gentle to give MIN_FORCE of command in any window tests nothing: reproduced and agrees
+    are None (not a contradiction of the envelope)."""
+    s = _braking(1.0)
+    s["force_cmd"] = 25e3 + (s["force_cmd"] - 25e3) * 0.05         # 250 N of runway force
+    s["load_cell_force"] = s["force_cmd"].copy()
+    j = E.judge(s, 0.002, 10.0, 60.0)
+    assert not any(w["tested"] for w in j["windows"]) and j["reproduced"] is None
+    assert E.verdict(j["reproduced"]) == "untested"
