@@ -91,6 +91,7 @@ _PLANT_COLS = np.array([(_COL[name], o) for name, o in PLANT_SIGNALS.items()], d
 #: the loop's own signals set at the controller tick and held between ticks, in the order of the tick's values
 _TICK_HELD = ("phase", "force_cmd", "brake_cmd", "z_ref", "drum_motor_torque", "antiskid_cmd", "fault_active",
               "protection_trip")
+_TICK_HELD_COLS = [_COL[name] for name in _TICK_HELD]
 
 
 def shock_absorber_params(rig: Rig) -> ShockAbsorberParams:
@@ -333,6 +334,12 @@ class Twin:
                 motor_torque = 0.0
         return motor_torque
 
+    def _tick_held_values(self, motor_torque: float) -> list:
+        """The values of _TICK_HELD, set at the tick and recorded until the next one."""
+        cmd, prot = self.sequencer.out, self.protections
+        return [cmd.phase, cmd.force_cmd, cmd.brake_cmd, cmd.z_ref, motor_torque, self.antiskid.factor,
+                self.faults.count, prot.code if prot is not None else 0]
+
     def _run_compiled(self, n_steps, meas, out, rig_p, rows, pos, quat, pose_t, body_ids, c_hla, c_brake, c_gen,
                       gen_names, emit, bar, sent_rows, block_rows) -> tuple[int, int, int]:
         """`run`'s base steps in compiled_loop.run_block, Python only for the controller tick (the same
@@ -340,8 +347,7 @@ class Twin:
         from . import compiled_loop as C
         from .actuation import ElectroHydraulicHla, ElectromechanicalBrake
         sc, m, d, a, dt = self.scenario, self.model, self.data, self.adapter, self.dt
-        hla, brake, drive, seq, antiskid = self.hla, self.brake, self.drive, self.sequencer, self.antiskid
-        faults, prot, gen, cmd = self.faults, self.protections, self.generator, self.sequencer.out
+        hla, brake, seq, gen, cmd = self.hla, self.brake, self.sequencer, self.generator, self.sequencer.out
         ehla = type(hla) is ElectroHydraulicHla
         ebrake = type(brake) is ElectromechanicalBrake
         n_hla, n_brake = len(hla.SIGNALS), len(brake.SIGNALS)
@@ -384,7 +390,7 @@ class Twin:
                                                                 np.zeros(1), np.zeros(20))
             io[C.IO_BRAKE_OMEGA_S] = brake.p.speed_regularization
         # the record columns held between ticks (the rest are written by the compiled steps)
-        held = [_COL[n] for n in _TICK_HELD]
+        held = list(_TICK_HELD_COLS)
         if n_hla:
             held += list(range(c_hla + 4, c_brake))
         if n_brake:
@@ -448,8 +454,7 @@ class Twin:
                         jam_frozen[i] = frozen
             else:
                 io[C.IO_BRAKE_CMD] = brake.cmd
-            vals = [cmd.phase, cmd.force_cmd, cmd.brake_cmd, cmd.z_ref, motor_torque, antiskid.factor, faults.count,
-                    prot.code if prot is not None else 0]
+            vals = self._tick_held_values(motor_torque)
             if n_hla:
                 vals += hla.signal_values()[4:]
             if n_brake:
@@ -526,8 +531,7 @@ class Twin:
         joint_qadr = np.append(qadr, a.flywheel_qpos if a.flywheel_qpos >= 0 else -1)
         has_fly = a.flywheel_qpos >= 0
         c_joint = _COL["q_cylinder_mount"]
-        hla, brake, drive, seq, antiskid = self.hla, self.brake, self.drive, self.sequencer, self.antiskid
-        faults = self.faults
+        hla, brake, seq, faults = self.hla, self.brake, self.sequencer, self.faults
         c_w = self.rig.wheel.bearing_damping
         cmd = seq.out
         motor_torque = 0.0
@@ -574,9 +578,7 @@ class Twin:
                     r[_COL["force_hla"]] = ctrl[i_hla]
                     r[_COL["brake_torque"]] = -ctrl[i_brake]
                     r[_PLANT_COLS[:, 0]] = out[_PLANT_COLS[:, 1]]
-                    r[[_COL[n] for n in _TICK_HELD]] = [cmd.phase, cmd.force_cmd, cmd.brake_cmd, cmd.z_ref,
-                                                        motor_torque, antiskid.factor, faults.count,
-                                                        prot.code if prot is not None else 0]
+                    r[_TICK_HELD_COLS] = self._tick_held_values(motor_torque)
                     r[c_joint:c_joint + 7] = qpos[qadr]
                     r[c_joint + 7] = qpos[joint_qadr[7]] if has_fly else 0.0
                     if n_hla:

@@ -180,7 +180,6 @@ def _tone_worker(rig: Rig, force: float, closed: bool, tones: list, exc: Excitat
         t0, t1 = n_s / f, (n_s + n_m) / f - T
         d = np.array([ramped_sine(x, f, amp, ramp) for x in t])
         D = first_harmonic(t, d, f, t0, t1)
-        U = first_harmonic(t, s["valve_cmd"], f, t0, t1)
         Y = first_harmonic(t, s["load_cell_meas"], f, t0, t1)
         E = first_harmonic(t, s["force_loop_cmd"], f, t0, t1) * np.exp(-2j * np.pi * f * T * n_d)
         if np.max(np.abs(s["valve_cmd"])) >= 1.0:

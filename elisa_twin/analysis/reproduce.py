@@ -234,7 +234,7 @@ class _Reproduction:
     def cmd_closed_loop(self, fixture: str) -> str:
         amps, mean, freqs = self.cl_args(fixture)
         sub = "closed-loop-locked" if fixture == "locked" else "closed-loop"
-        opts = f" --fixture locked" if fixture == "locked" else ""
+        opts = " --fixture locked" if fixture == "locked" else ""
         opts += f" --amplitudes {','.join(f'{a / 1e3:g}' for a in amps)}kN --mean {mean / 1e3:g}kN"
         if freqs:
             opts += f" --freqs {','.join(f'{f:g}' for f in freqs)} --quick"
