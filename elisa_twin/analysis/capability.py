@@ -25,6 +25,20 @@ every speed when X0 <= X0_max(f) for all f <= v / L0:
 
     L_min(X0) = v / f*(X0),   f*(X0) = sup { f : X0_max(f') >= X0 for all f' <= f }
 
+The demand (`demand=`): "envelope" (default, the paper's figure): the aircraft with no lift and the NLG
+phase that maximises the MLG force, one X0_max(f) for any pitch at any speed (an upper bound); "reference":
+the aircraft at 22 m/s, its NLG H / v behind; "pitch": what a run on the runway meets in steady state. A
+runway of pitch L0 is met at frequency f at the speed v = f L0, where the lift unloads the gear (the gas
+spring softens, the resonance falls from 2.3 Hz to ~1.5 Hz at 60 m/s) and the NLG meets each wave H / v
+earlier; so X0_max depends on (f, v), tabulated every PITCH_SPEED_STEP up to v_max, and
+
+    reproduced(X0, L0)  <=>  X0 <= X0_max(f, v = f L0)  for every f <= v_max / L0,
+    L_min(X0) = the shortest L0 from which every longer pitch is reproduced (`reproduces`, `shortest_pitch`).
+
+The time-domain runs (`envelope_runs.py`, quasi-steady) are judged against this one: the envelope demand
+overstates what the same run meets (6 mm / 10 m: the envelope's peak 22.7 kN at 2.4 Hz against the pitch
+demand's 17.1 kN at 2.2 Hz, i.e. 22 m/s, and ~14 kN measured in the quasi-steady run at 20-25 m/s).
+
 Tested amplitudes whose wheel left the drum in the troughs (`contact_lost` in closed_loop.json, from
 +-40 kN at the 30 kN mean) still count: their first-harmonic gain is what the load cell saw.
 
@@ -81,19 +95,30 @@ def capability_force(bandwidths: list[tuple[float, float | None]], freqs: np.nda
 
 
 def max_irregularity(f: float, force_cap: float, demand, x0_hi: float = 0.1, tol: float = 1e-5) -> float:
-    """X0_max [m] at f: the largest X0 in [0, x0_hi] with demand(f, X0) <= force_cap (bisection; the
-    demand grows with X0)."""
+    """X0_max [m] at f: the largest X0 in [0, x0_hi] with demand(f, X0) <= force_cap, to within `tol` (the
+    demand grows with X0). A safeguarded secant on g = demand - F_cap inside the bracket [lo, hi] (g(lo) <= 0
+    < g(hi)); a step outside the bracket is a bisection; once a step is below tol / 2 the point tol / 2 on the
+    other side closes the bracket. The demand is nearly proportional to X0 (its damping is a describing
+    function), so this takes ~5 evaluations where bisection takes 14; the lower end is returned."""
     if force_cap <= 0.0:
         return 0.0
-    if demand(f, x0_hi) <= force_cap:
+    g_hi = demand(f, x0_hi) - force_cap
+    if g_hi <= 0.0:
         return x0_hi
     lo, hi = 0.0, x0_hi
+    xa, ga, xb, gb = 0.0, -force_cap, x0_hi, g_hi          # the last two evaluated points
     while hi - lo > tol:
-        mid = 0.5 * (lo + hi)
-        if demand(f, mid) <= force_cap:
-            lo = mid
+        x = xb - gb * (xb - xa) / (gb - ga) if gb != ga else 0.5 * (lo + hi)
+        if abs(x - xb) < 0.5 * tol:                         # converged: close the bracket across the root
+            x = xb - 0.5 * tol if gb > 0.0 else xb + 0.5 * tol
+        if not lo < x < hi:
+            x = 0.5 * (lo + hi)
+        g = demand(f, x) - force_cap
+        if g <= 0.0:
+            lo = x
         else:
-            hi = mid
+            hi = x
+        xa, ga, xb, gb = xb, gb, x, g
     return lo
 
 
@@ -111,13 +136,112 @@ def min_pitch(freqs: np.ndarray, x0_max: np.ndarray, x0: float, speed: float) ->
     return speed / (f[i - 1] + x * (f[i] - f[i - 1]))
 
 
-def capability(closed_loop_doc: dict, *, speed: float = 60.0, x0_grid=None, freqs=None,
-               envelope: bool = True, rig=None, aircraft=None, saturation_limit: float | None = None) -> dict:
-    """The capability document (module docstring) from a closed_loop.json document."""
+PITCH_SPEED_STEP = 5.0      # m/s, speed grid of the pitch demand's table; lift ~ v^2, interpolated linearly between
+
+
+def pitch_table(freqs: np.ndarray, cap: np.ndarray, speeds: np.ndarray, generator, progress=None) -> np.ndarray:
+    """X0_max [m] per (speed, frequency): the demand of the aircraft rolling at speeds[i] (its lift and the
+    NLG's delay H / v, nose "delayed") against F_cap(freqs[j]); row i, column j."""
+    from ..command.gear_response import NO_LIFT_SPEED, linearise, required_force
+    table = np.zeros((len(speeds), len(freqs)))
+    for i, v in enumerate(speeds):
+        lm = linearise(speed=max(float(v), NO_LIFT_SPEED), generator=generator)
+        demand = lambda f, x0, lm=lm: float(required_force([f], x0, model=lm, nose="delayed")[0])  # noqa: E731
+        table[i] = [max_irregularity(float(f), float(c), demand, X0_SEARCH_MAX) for f, c in zip(freqs, cap)]
+        if progress:
+            progress(f"capability, pitch demand: {v:g} m/s done ({i + 1}/{len(speeds)})")
+    return table
+
+
+def reproduces(doc: dict, x0: float, pitch: float) -> bool:
+    """Is a sinusoidal runway of amplitude X0 [m] and pitch L0 [m] reproduced at every speed up to the
+    document's v_max? Every tabulated f <= v_max / L0 must have X0 <= X0_max(f), where X0_max(f) is, for a
+    "pitch" document, that of the aircraft at the speed v = f L0 the runway is met at (its table
+    interpolated linearly in speed), else the document's X0_max(f) (one speed for all f). A pitch whose top
+    frequency lies beyond the table is not reproduced (nothing is known there)."""
+    f = np.asarray(doc["frequency_hz"], float)
+    top = doc["speed_mps"] / pitch
+    if top > f[-1] + 1e-9:
+        return False
+    sel = np.nonzero(f <= top + 1e-9)[0]
+    if "x0_max_by_speed_m" in doc:
+        speeds = np.asarray(doc["pitch_speeds_mps"], float)
+        table = np.asarray(doc["x0_max_by_speed_m"], float)
+        reach = np.array([np.interp(f[j] * pitch, speeds, table[:, j]) for j in sel])
+    else:
+        reach = np.asarray(doc["x0_max_m"], float)[sel]
+    return bool(np.all(x0 <= reach + 1e-9))
+
+
+def shortest_pitch(doc: dict, x0: float, tol: float = 0.01) -> float:
+    """L_min(X0) [m] of a capability document: the shortest pitch from which every longer pitch is
+    reproduced (`reproduces`), to `tol`; inf if not even v_max / f_min is; v_max / f_max if the shortest
+    tabulated pitch already is. One-speed documents give `min_pitch` on their X0_max(f) (the same
+    boundary, interpolated between frequencies)."""
+    f = np.asarray(doc["frequency_hz"], float)
+    v = float(doc["speed_mps"])
+    if "x0_max_by_speed_m" not in doc:
+        return min_pitch(f, np.asarray(doc["x0_max_m"], float), x0, v)
+    grid = v / f[::-1]                                  # ascending pitches: each top frequency a grid point
+    ok = [reproduces(doc, x0, float(L)) for L in grid]
+    if not ok[-1]:
+        return math.inf
+    k = len(ok) - 1
+    while k > 0 and ok[k - 1]:
+        k -= 1
+    if k == 0:
+        return float(grid[0])
+    lo, hi = float(grid[k - 1]), float(grid[k])         # fails at lo, passes at hi
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if reproduces(doc, x0, mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+def largest_reproduced(doc: dict, pitch: float, tol: float = 1e-5) -> float:
+    """The largest X0 [m] that `reproduces` on pitch L0: the smallest X0_max(f) over f <= v_max / L0 for a
+    one-speed document, a bisection (to `tol`, up to X0_SEARCH_MAX) on `reproduces` for a pitch document;
+    0 when the pitch's top frequency lies beyond the table."""
+    f = np.asarray(doc["frequency_hz"], float)
+    top = doc["speed_mps"] / pitch
+    if top > f[-1] + 1e-9:
+        return 0.0
+    if "x0_max_by_speed_m" not in doc:
+        sel = f <= top + 1e-9
+        return float(np.min(np.asarray(doc["x0_max_m"], float)[sel])) if sel.any() else X0_SEARCH_MAX
+    lo, hi = 0.0, X0_SEARCH_MAX
+    if reproduces(doc, hi, pitch):
+        return hi
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if reproduces(doc, mid, pitch):
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+DEMANDS = {"envelope": "no lift, worst NLG phase (any speed)",
+           "reference": "reference speed {ref:g} m/s",
+           "pitch": "the runway's own speeds: f met at v = f L0 (lift and NLG delay at v), up to {v:g} m/s"}
+
+
+def capability(closed_loop_doc: dict, *, speed: float = 60.0, x0_grid=None, freqs=None, demand: str = "envelope",
+               rig=None, aircraft=None, saturation_limit: float | None = None, progress=None) -> dict:
+    """The capability document (module docstring) from a closed_loop.json document. demand: "envelope"
+    (no lift, the worst NLG phase: any pitch at any speed), "reference" (the aircraft at 22 m/s, the NLG
+    delayed) or "pitch" (per pitch L0, each frequency f at the speed v = f L0 where the runway is met there:
+    the lift and the NLG delay of that speed; what a run on that runway meets in steady state; a table of
+    X0_max over speeds every PITCH_SPEED_STEP up to v_max, `reproduces` interpolates it)."""
     from ..command.gear_response import NO_LIFT_SPEED, DEFAULT_SPEED, linearise, required_force
     from ..command.generator import ForceCommandGenerator
     from ..command.aircraft import load_aircraft
     from ..params import load_rig
+    if demand not in DEMANDS:
+        raise ValueError(f"demand must be one of {', '.join(DEMANDS)}, got {demand!r}")
     per_amp = closed_loop_doc["amplitudes"]
     f_top = max(c["freq_hz"] for c in closed_loop_doc["cases"])
     usable = [usable_bandwidth(closed_loop_doc, float(s["amplitude_n"]), s["bandwidth_hz"], saturation_limit)
@@ -128,35 +252,46 @@ def capability(closed_loop_doc: dict, *, speed: float = 60.0, x0_grid=None, freq
     aircraft = aircraft or load_aircraft()
     rig = rig or load_rig("baseline")
     gen = ForceCommandGenerator(aircraft, rig)
-    lm = linearise(speed=NO_LIFT_SPEED if envelope else DEFAULT_SPEED, generator=gen)
-    nose = "worst" if envelope else "delayed"
-    demand = lambda f, x0: float(required_force([f], x0, model=lm, nose=nose)[0])  # noqa: E731
-    x0_max = np.array([max_irregularity(float(f), float(c), demand, X0_SEARCH_MAX) for f, c in zip(freqs, cap)])
+    curve_speed = {"envelope": NO_LIFT_SPEED, "reference": DEFAULT_SPEED, "pitch": speed}[demand]
+    lm = linearise(speed=curve_speed, generator=gen)
+    nose = "worst" if demand == "envelope" else "delayed"
+    demand_at = lambda f, x0: float(required_force([f], x0, model=lm, nose=nose)[0])  # noqa: E731
+    doc = {"frequency_hz": [float(x) for x in freqs], "speed_mps": speed}
+    if demand == "pitch":
+        speeds = np.unique(np.r_[np.arange(0.0, speed, PITCH_SPEED_STEP), speed])
+        table = pitch_table(freqs, cap, speeds, gen, progress)
+        x0_max = table[-1]                                   # at v_max
+        doc |= {"pitch_speeds_mps": [float(v) for v in speeds], "x0_max_by_speed_m": table.tolist()}
+    else:
+        x0_max = np.array([max_irregularity(float(f), float(c), demand_at, X0_SEARCH_MAX) for f, c in zip(freqs, cap)])
+    doc["x0_max_m"] = [float(x) for x in x0_max]
     x0_grid = np.linspace(0.001, 0.030, 30) if x0_grid is None else np.asarray(x0_grid, float)
-    lmin = [min_pitch(freqs, x0_max, float(x), speed) for x in x0_grid]
-    curves = [{"x0_m": float(x), "force_amplitude_n": [demand(float(f), float(x)) for f in freqs]}
+    lmin = [shortest_pitch(doc, float(x)) for x in x0_grid]
+    curves = [{"x0_m": float(x), "force_amplitude_n": [demand_at(float(f), float(x)) for f in freqs]}
               for x in DEFAULT_X0]
     i_ref = int(np.argmin(np.abs(freqs - PAPER["speed_mps"] / PAPER["pitch_m"])))
-    return {
+    up_to_6hz = largest_reproduced(doc, speed / (PAPER["speed_mps"] / PAPER["pitch_m"]))   # every f <= 6 Hz
+    return doc | {
         "mean_n": closed_loop_doc.get("mean_n"),
         "aircraft": aircraft.name, "aircraft_mass_kg": float(aircraft.mass.total),
         "tested": [{"amplitude_n": float(s["amplitude_n"]), "bandwidth_hz": s["bandwidth_hz"],
                     "usable_bandwidth_hz": u[0], "saturated_from_hz": u[1],
                     "contact_lost": bool(s.get("contact_lost", False))} for s, u in zip(per_amp, usable)],
         "saturation_limit": saturation_limit,
-        "top_tested_frequency_hz": f_top, "speed_mps": speed,
-        "demand": "no lift, worst NLG phase (any speed)" if envelope else f"reference speed {DEFAULT_SPEED} m/s",
-        "frequency_hz": [float(x) for x in freqs], "force_capability_n": [float(x) for x in cap],
-        "x0_max_m": [float(x) for x in x0_max], "x0_search_max_m": X0_SEARCH_MAX,
+        "top_tested_frequency_hz": f_top,
+        "demand_kind": demand, "demand": DEMANDS[demand].format(ref=DEFAULT_SPEED, v=speed),
+        "force_capability_n": [float(x) for x in cap],
+        "x0_search_max_m": X0_SEARCH_MAX,
         "x0_m": [float(x) for x in x0_grid],
         "min_pitch_m": [None if not math.isfinite(v) else float(v) for v in lmin],
-        "x0_max_up_to_6hz_m": float(np.min(x0_max[freqs <= PAPER["speed_mps"] / PAPER["pitch_m"] + 1e-9])),
+        "x0_max_up_to_6hz_m": up_to_6hz,
         "x0_max_at_paper_frequency_m": float(x0_max[i_ref]),
         "capability_zero_above_hz": _zero_above(pairs, f_top),
-        "demand_curves": curves, "paper": PAPER,
+        "demand_curves": curves, "demand_curves_speed_mps": float(curve_speed), "paper": PAPER,
         "method": "F_cap(f) = max tested amplitude whose usable bandwidth (-3 dB, cut below the first test with "
                   f"the valve saturated > {saturation_limit} of the time; None: no cut) >= f (closed_loop.json); X0_max by "
-                  "bisection on the gear-response demand; L_min = v / f* (elisa_twin/analysis/capability.py)",
+                  "a safeguarded secant on the gear-response demand; L_min = the shortest pitch from which every "
+                  "longer one is reproduced (elisa_twin/analysis/capability.py)",
     }
 
 
@@ -183,9 +318,15 @@ def capability_figure(doc: dict):
         a1.plot(f, np.array(c["force_amplitude_n"]) / 1e3, color=f"C{i}", label=f"demand X0 = {c['x0_m'] * 1e3:g} mm")
     a1.set_xlabel("frequency [Hz]")
     a1.set_ylabel("force amplitude per main leg [kN]")
-    a1.set_title("capability vs demand (Fig. 12)")
+    a1.set_title("capability vs demand (Fig. 12)" + (f", demand at {doc['demand_curves_speed_mps']:g} m/s"
+                                                      if doc.get("demand_kind") == "pitch" else ""))
     a1.legend(fontsize=7)
-    a2.plot(f, np.array(doc["x0_max_m"]) * 1e3, "k.-")
+    if "x0_max_by_speed_m" in doc:                       # pitch demand: X0_max(f) of the aircraft at a few speeds
+        speeds, table = doc["pitch_speeds_mps"], np.array(doc["x0_max_by_speed_m"])
+        for k in sorted({len(speeds) - 1, len(speeds) // 3, 2 * len(speeds) // 3}):
+            a2.plot(f, table[k] * 1e3, ".-", ms=3, label=f"aircraft at {speeds[k]:g} m/s")
+    else:
+        a2.plot(f, np.array(doc["x0_max_m"]) * 1e3, "k.-")
     a2.axhline(PAPER["x0_any_speed_m"] * 1e3, color="C3", ls=":", label="paper: 6 mm up to 6 Hz")
     a2.axvline(PAPER["f_low_hz"], color="C2", ls=":", label="paper: 20 mm below 1.67 Hz")
     a2.set_xlabel("frequency [Hz]")

@@ -7,7 +7,7 @@
                                    [--workers N] [--freqs F1,F2,...] [--quick]
     elisa-twin analyze loop-design [--rig RIG] [--set KEY=VALUE ...] [--force F] [--levels 0.01,0.03,0.06] [--gm-min DB]
                                    [--pm-min DEG] [--peak-max DB] [--out DIR] [--workers N]
-    elisa-twin analyze capability --closed-loop CLOSED_LOOP.json [--speed 60] [--demand envelope|reference]
+    elisa-twin analyze capability --closed-loop CLOSED_LOOP.json [--speed 60] [--demand envelope|reference|pitch]
                                   [--saturation-limit none|FRACTION]
                                   [--mass-factor F] [--out DIR]
     elisa-twin analyze envelope-runs --capability CAPABILITY.json [--points X0:L0,...] [--deceleration braking|quasi-steady]
@@ -242,8 +242,9 @@ def main_analyze(argv: list[str]) -> int:
                     description="rig capability envelope vs runway demand (paper Fig. 12-13) from closed-loop tests")
         p.add_argument("--closed-loop", required=True, help="closed_loop.json of `analyze closed-loop`")
         p.add_argument("--speed", type=float, default=60.0, help="highest runway speed [m/s] (default 60)")
-        p.add_argument("--demand", choices=("envelope", "reference"), default="envelope",
-                       help="envelope: no lift, worst nose-gear phase (any speed); reference: 22 m/s")
+        p.add_argument("--demand", choices=("envelope", "reference", "pitch"), default="envelope",
+                       help="envelope: no lift, worst nose-gear phase (any speed); reference: 22 m/s; pitch: each "
+                            "frequency at the speed the runway meets it (f L0), as a run on that runway")
         p.add_argument("--mass-factor", type=float, default=1.0,
                        help="aircraft landing mass and pitch inertia scaled (as scenario.aircraft_model.mass_factor)")
         p.add_argument("--saturation-limit", default="none",
@@ -261,8 +262,8 @@ def main_analyze(argv: list[str]) -> int:
         if a.mass_factor != 1.0:
             from ..command.aircraft import load_aircraft, with_mass_factor
             aircraft = with_mass_factor(load_aircraft(), a.mass_factor)
-        doc = analyze_capability(cl, Path(a.out), speed=a.speed, envelope=a.demand == "envelope", aircraft=aircraft,
-                                 saturation_limit=sat)
+        doc = analyze_capability(cl, Path(a.out), speed=a.speed, demand=a.demand, aircraft=aircraft,
+                                 saturation_limit=sat, progress=lambda m: print(m, file=sys.stderr, flush=True))
         print(f"wrote {a.out}/ (capability.json, capability.csv, capability.png), demand: {doc['demand']}")
         print(f"  largest irregularity reproduced at every frequency up to 6 Hz: {doc['x0_max_up_to_6hz_m'] * 1e3:.2f} mm "
               f"(paper 6 mm); above {doc['capability_zero_above_hz']:.2f} Hz no tested amplitude "

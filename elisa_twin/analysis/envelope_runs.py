@@ -59,28 +59,26 @@ SATURATION = 0.999          # |valve command| at or above this counts as saturat
 
 
 def inside_envelope(cap: dict, x0: float, pitch: float) -> bool:
-    """X0 <= X0_max(f) at every tabulated f <= v_max / L0 of the capability document; a pitch whose top
-    frequency lies beyond the tabulated range is outside (nothing is known there)."""
-    f = np.asarray(cap["frequency_hz"], float)
-    x0_max = np.asarray(cap["x0_max_m"], float)
-    if cap["speed_mps"] / pitch > f[-1] + 1e-9:
-        return False
-    sel = f <= cap["speed_mps"] / pitch + 1e-9
-    return bool(np.all(x0 <= x0_max[sel] + 1e-9))
+    """X0 <= X0_max(f) at every tabulated f <= v_max / L0 of the capability document (capability.reproduces:
+    for a "pitch" document X0_max at the speed f L0); a pitch whose top frequency lies beyond the tabulated
+    range is outside (nothing is known there)."""
+    from .capability import reproduces
+    return reproduces(cap, x0, pitch)
 
 
 def default_points(cap: dict) -> list[tuple[float, float]]:
     """Three points inside and two outside the envelope of `cap`, (X0 [m], L0 [m]): the paper's two
-    (6 mm / 10 m, 20 mm / 35.9 m) wherever they fall, then points at half and twice the shortest pitch of
-    6 and 20 mm (L_min from the capability document), and 2 mm at the shortest pitch of 4 mm x 1.5."""
+    (6 mm / 10 m, 20 mm / 35.9 m) wherever they fall, then 20 mm at 1.1 x and 0.9 x its shortest pitch (the
+    boundary, from both sides), 6 mm at 1.5 x and 0.6 x its shortest pitch (L_min from the capability
+    document), and 2 mm at the shortest pitch of 4 mm x 1.5."""
     x0s = np.asarray(cap["x0_m"], float)
     lmin = np.asarray(cap["min_pitch_m"], float)
 
     def l_min(x0):
         return float(np.interp(x0, x0s, lmin))
 
-    pts = [(0.006, 10.0), (0.020, 35.9), (0.006, 1.5 * l_min(0.006)), (0.020, 1.5 * l_min(0.020)),
-           (0.006, 0.6 * l_min(0.006)), (0.020, 0.6 * l_min(0.020)), (0.002, 1.5 * l_min(0.004))]
+    pts = [(0.006, 10.0), (0.020, 35.9), (0.020, 1.1 * l_min(0.020)), (0.006, 1.5 * l_min(0.006)),
+           (0.020, 0.9 * l_min(0.020)), (0.006, 0.6 * l_min(0.006)), (0.002, 1.5 * l_min(0.004))]
     inside = [p for p in pts if inside_envelope(cap, *p)]
     outside = [p for p in pts if not inside_envelope(cap, *p)]
     return inside[:3] + outside[:2]

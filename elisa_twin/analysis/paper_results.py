@@ -258,40 +258,43 @@ def rows_r4_runs(doc: dict, command: str) -> list[Row]:
     return rows
 
 
-def rows_r4_saturation(doc: dict, command: str) -> list[Row]:
-    """Informational: L_min(6 mm) and L_min(20 mm) when a sine test with the valve saturated more than
-    the document's saturation_limit of its time does not pass (capability.py), beside the paper's -3 dB."""
-    lim = doc.get("saturation_limit")
+def saturation_criterion(limit: float) -> str:
+    return f"a test passing only with the valve saturated <= {limit * 100:g} % of its time"
+
+
+#: the capability with the demand of each runway at its own speeds (capability.py, demand "pitch")
+PITCH_CRITERION = "the demand at the speeds the runway is met at (lift, NLG delay; --demand pitch)"
+
+
+def rows_r4_variant(doc: dict, command: str, criterion: str) -> list[Row]:
+    """Informational: L_min(6 mm) and L_min(20 mm) of a capability variant (a saturation limit, the pitch
+    demand; capability.py) beside the paper's -3 dB envelope."""
     rows = []
-    for x0, paper in ((0.006, "10 m (Fig. 13, -3 dB only)"), (0.020, "35.9 m (Fig. 13, -3 dB only)")):
+    for x0, paper in ((0.006, "10 m (Fig. 13, -3 dB, any speed)"), (0.020, "35.9 m (Fig. 13, -3 dB, any speed)")):
         lmin = min_pitch_for(doc, x0)
-        rows.append(info_row("R4", f"shortest pitch reproducing {x0 * 1e3:g} mm at every speed up to 60 m/s, a test "
-                                   f"passing only with the valve saturated <= {lim * 100:g} % of its time", paper,
-                             "not reproduced at any pitch" if lmin is None else f"{lmin:.1f} m", command,
+        rows.append(info_row("R4", f"shortest pitch reproducing {x0 * 1e3:g} mm at every speed up to 60 m/s, {criterion}",
+                             paper, "not reproduced at any pitch" if lmin is None else f"{lmin:.1f} m", command,
                              value=lmin, unit="m"))
     return rows
 
 
-def r4_saturation_template(limit: float) -> list[tuple[str, str, str, str]]:
-    return [("R4", f"shortest pitch reproducing {x:g} mm at every speed up to 60 m/s, a test passing only with the "
-                   f"valve saturated <= {limit * 100:g} % of its time", p, "informational")
-            for x, p in ((6, "10 m (Fig. 13, -3 dB only)"), (20, "35.9 m (Fig. 13, -3 dB only)"))]
+def r4_variant_template(criterion: str) -> list[tuple[str, str, str, str]]:
+    return [("R4", f"shortest pitch reproducing {x:g} mm at every speed up to 60 m/s, {criterion}", p, "informational")
+            for x, p in ((6, "10 m (Fig. 13, -3 dB, any speed)"), (20, "35.9 m (Fig. 13, -3 dB, any speed)"))]
 
 
 def min_pitch_for(doc: dict, x0: float) -> float | None:
-    """L_min(X0) [m] from a capability document (capability.min_pitch on its X0_max(f)); None: never."""
-    from .capability import min_pitch
-    v = min_pitch(np.asarray(doc["frequency_hz"], float), np.asarray(doc["x0_max_m"], float), x0, doc["speed_mps"])
+    """L_min(X0) [m] from a capability document (capability.shortest_pitch); None: never."""
+    from .capability import shortest_pitch
+    v = shortest_pitch(doc, x0)
     return None if not math.isfinite(v) else float(v)
 
 
 def reproducible_x0(doc: dict, pitch: float) -> float:
-    """The largest X0 [m] reproduced at every speed up to the document's speed on a runway of `pitch`
-    [m]: min of X0_max(f) over f <= v / L0 on the capability grid."""
-    f = np.asarray(doc["frequency_hz"], float)
-    xm = np.asarray(doc["x0_max_m"], float)
-    sel = f <= doc["speed_mps"] / pitch + 1e-9
-    return float(np.min(xm[sel])) if sel.any() else float(xm[0])
+    """The largest X0 [m] reproduced at every speed up to the document's speed on a runway of `pitch` [m]
+    (capability.largest_reproduced)."""
+    from .capability import largest_reproduced
+    return largest_reproduced(doc, pitch)
 
 
 def sinusoid_profile(x0: float, pitch: float, length: float | None = None, dx: float = 0.05):
@@ -492,5 +495,5 @@ def rows_r7(factor: float, run, base_run, cap: dict | None, base_cap: dict | Non
 
 __all__ = ["rows_r1", "rows_r2", "rows_r3", "rows_r4", "rows_r5", "rows_r6", "rows_r7", "r1_label",
            "r1_template", "r2_template",
-           "R3_TEMPLATE", "R4_TEMPLATE", "r4_runs_template", "rows_r4_saturation", "r4_saturation_template", "R5_TEMPLATE", "r6_template", "r7_template", "disks_for_mass",
+           "R3_TEMPLATE", "R4_TEMPLATE", "r4_runs_template", "rows_r4_variant", "r4_variant_template", "saturation_criterion", "PITCH_CRITERION", "R5_TEMPLATE", "r6_template", "r7_template", "disks_for_mass",
            "equivalent_mass", "min_pitch_for", "sinusoid_profile", "sinusoid_iri", "failed_rows", "SOURCE"]

@@ -13,7 +13,10 @@ Runs, in-process through the API (api.py, the same functions as the `analyze` an
 - R3 `analyze gear-response`; R4 `analyze capability` on the R2 leg tests, the IRI of the sinusoidal
   runways it reproduces (`runway iri` on the profiles written to DIR/capability/), and, informational,
   the same envelope when a test passes only with the valve saturated <= 5 % of its time
-  (`--saturation-limit 0.05`, DIR/capability-saturation/);
+  (`--saturation-limit 0.05`, DIR/capability-saturation/) and with the demand of each runway at its own
+  speeds (`--demand pitch`, DIR/capability-pitch/, full mode only); the time-domain check `analyze
+  envelope-runs` (full mode only): braking from 60 m/s against the paper's envelope, quasi-steady against
+  the pitch demand's (RUNS_CAPABILITY);
 - R5 `run landing-dry-55`; R6 `run irregular-5mm-10m-60` and `analyze tracking` of it; R7 the same run
   with the aircraft mass +15 % and +30 % (and the inertia disks that mass needs) and the capability
   for the heavier aircraft (R6, R7: full mode only, "not run in --quick").
@@ -49,6 +52,14 @@ from .capability import SATURATION_LIMIT
 from .report import (FAIL, Row, failed_rows, not_run_row, replace_between_markers, report_json, report_markdown,
                      results_table)
 
+#: the R4 capability variants beside the paper's envelope (capability.py) and the rows' wording
+R4_VARIANTS = {"saturation": P.saturation_criterion(SATURATION_LIMIT), "pitch": P.PITCH_CRITERION}
+#: the capability each envelope-runs deceleration checks: the braking runs (the paper's Fig. 17 test) the
+#: paper's envelope; the quasi-steady runs, which reach the steady state, the demand of the same runway at its
+#: own speeds (the envelope's no-lift, worst-NLG-phase demand overstates what a run meets)
+RUNS_CAPABILITY = {"braking": "capability", "quasi-steady": "capability-pitch"}
+
+
 FULL_AMPLITUDES = (5e3, 10e3, 20e3, 30e3, 40e3, 50e3)
 QUICK_AMPLITUDES = (5e3, 50e3)
 QUICK_FREQS = (0.6, 1.0, 1.6, 2.5, 4.0, 6.3, 8.0, 10.0, 12.5)       # Hz: both sides of 1 Hz and of 8.9 ± 0.9 Hz
@@ -67,6 +78,7 @@ FIGURES = {
     "closed-loop-locked": "fig11_closed_loop_locked.png",
     "gear-response": "fig12_gear_response.png",
     "capability": "fig12-13_capability.png",
+    "capability-pitch": "fig12-13_capability_pitch.png",
     "envelope-runs": "fig12-13_envelope_runs.png",
     "envelope-runs-quasi-steady": "fig12-13_envelope_runs_quasi_steady.png",
     "landing": "fig14-15_landing.png",
@@ -243,11 +255,15 @@ class _Reproduction:
     def cmd_gear(self) -> str:
         return f"elisa-twin analyze gear-response{self.rig_opt} --out {self.d('gear-response')}"
 
-    def cmd_capability(self, factor: float = 1.0, saturation: bool = False) -> str:
+    def cmd_capability(self, factor: float = 1.0, variant: str | None = None) -> str:
+        """The capability command: the paper's envelope, or a `variant` ("saturation": the 5 % saturation
+        limit; "pitch": the demand at the runway's own speeds)."""
         sub = "capability" if factor == 1.0 else f"capability-mass-{factor:g}"
         mf = "" if factor == 1.0 else f" --mass-factor {factor:g}"
-        if saturation:
+        if variant == "saturation":
             sub, mf = "capability-saturation", f"{mf} --saturation-limit {SATURATION_LIMIT:g}"
+        elif variant == "pitch":
+            sub, mf = "capability-pitch", f"{mf} --demand pitch"
         return (f"elisa-twin analyze capability --closed-loop {self.d('closed-loop/closed_loop.json')} --speed 60{mf} "
                 f"--out {self.d(sub)}")
 
@@ -351,16 +367,20 @@ class _Reproduction:
         return a.doc
 
     def cmd_envelope_runs(self, deceleration: str = "braking") -> str:
+        """The braking runs check the paper's envelope; the quasi-steady ones the pitch demand's (RUNS_CAPABILITY)."""
         sub, opt = ("envelope-runs", "") if deceleration == "braking" else \
             (f"envelope-runs-{deceleration}", f" --deceleration {deceleration}")
-        return (f"elisa-twin analyze envelope-runs --capability {self.d('capability/capability.json')}{opt} "
-                f"--out {self.d(sub)}")
+        cap = self.d(f"{RUNS_CAPABILITY[deceleration]}/capability.json")
+        return f"elisa-twin analyze envelope-runs --capability {cap}{opt} --out {self.d(sub)}"
 
-    def r4_saturation(self, cl_doc: dict):
+    def r4_variant(self, cl_doc: dict, variant: str):
         from .capability import analyze_capability
-        doc = analyze_capability(cl_doc, self.out / "capability-saturation", speed=P.R4_SPEED,
-                                 saturation_limit=SATURATION_LIMIT)
-        self.rows += P.rows_r4_saturation(doc, self.cmd_capability(saturation=True))
+        kw = {"saturation_limit": SATURATION_LIMIT} if variant == "saturation" else {"demand": "pitch"}
+        doc = analyze_capability(cl_doc, self.out / f"capability-{variant}", speed=P.R4_SPEED, **kw)
+        if variant == "pitch":
+            from .capability import capability_figure
+            self.figure("capability-pitch", capability_figure(doc))
+        self.rows += P.rows_r4_variant(doc, self.cmd_capability(variant=variant), R4_VARIANTS[variant])
         return doc
 
     def r4_runs(self, cap: dict, deceleration: str):
@@ -427,23 +447,27 @@ class _Reproduction:
                                            P.r2_template(label), self.cmd_closed_loop(fixture))
             self.docs["gear-response"] = self.step("R3 analyze gear-response", self.r3, P.R3_TEMPLATE, self.cmd_gear())
             cl = self.docs.get("closed-loop")
-            sat_template = P.r4_saturation_template(SATURATION_LIMIT)
             if cl is not None:
                 self.docs["capability"] = self.step("R4 analyze capability", lambda: self.r4(cl), P.R4_TEMPLATE,
                                                     self.cmd_capability())
-                self.step("R4 analyze capability --saturation-limit", lambda: self.r4_saturation(cl), sat_template,
-                          self.cmd_capability(saturation=True))
             else:
                 self.rows += failed_rows(P.R4_TEMPLATE, self.cmd_capability(), "R2's closed-loop tests failed")
-                self.rows += failed_rows(sat_template, self.cmd_capability(saturation=True), "R2's closed-loop tests failed")
-            cap = self.docs.get("capability")
-            if self.quick:
-                for dec in ("braking", "quasi-steady"):
+            for variant, criterion in R4_VARIANTS.items():
+                template, cmd = P.r4_variant_template(criterion), self.cmd_capability(variant=variant)
+                if cl is None:
+                    self.rows += failed_rows(template, cmd, "R2's closed-loop tests failed")
+                elif variant == "pitch" and self.quick:
+                    self.skip(f"R4 analyze capability --demand {variant}", template, cmd)
+                else:
+                    self.docs[f"capability-{variant}"] = self.step(
+                        f"R4 analyze capability ({variant})", lambda v=variant: self.r4_variant(cl, v), template, cmd)
+            for dec in ("braking", "quasi-steady"):
+                cap = self.docs.get(RUNS_CAPABILITY[dec])
+                if self.quick:
                     self.skip(f"R4 analyze envelope-runs ({dec})", P.r4_runs_template(dec), self.cmd_envelope_runs(dec))
-            elif cap is not None:
-                for dec in ("braking", "quasi-steady"):
+                elif cap is not None:
                     self.docs[f"envelope-runs-{dec}"] = self.step(
-                        f"R4 analyze envelope-runs ({dec})", lambda dec=dec: self.r4_runs(cap, dec),
+                        f"R4 analyze envelope-runs ({dec})", lambda dec=dec, cap=cap: self.r4_runs(cap, dec),
                         P.r4_runs_template(dec), self.cmd_envelope_runs(dec))
             self.step("R5 run landing-dry-55", lambda: self.r5(runs), P.R5_TEMPLATE, self.cmd_run(None))
             if self.quick:

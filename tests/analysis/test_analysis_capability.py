@@ -108,3 +108,60 @@ def test_the_saturation_limit_shrinks_the_capability(tmp_path):
     assert strict["force_capability_n"] == [10e3, 5e3, 5e3] and strict["saturation_limit"] == 0.05
     assert [t["usable_bandwidth_hz"] for t in strict["tested"]] == [1.0, 6.0]
     assert all(a <= b for a, b in zip(strict["x0_max_m"], plain["x0_max_m"]))
+
+
+def _pitch_doc():
+    """X0_max 10 mm with the aircraft at rest, 1 mm at 60 m/s, at every frequency (a synthetic table)."""
+    return {"frequency_hz": [1.0, 2.0, 3.0], "speed_mps": 60.0, "pitch_speeds_mps": [0.0, 60.0],
+            "x0_max_by_speed_m": [[0.010, 0.010, 0.010], [0.001, 0.001, 0.001]], "x0_max_m": [0.001] * 3}
+
+
+def test_a_pitch_document_judges_each_frequency_at_the_speed_the_runway_meets_it():
+    """L0 = 30 m: 1 Hz at 30 m/s (X0_max 5.5 mm), 2 Hz at 60 m/s (1 mm); L0 = 60 m: 1 Hz at 60 m/s only;
+    a pitch whose top frequency (v_max / L0) is above the table is not reproduced."""
+    doc = _pitch_doc()
+    assert C.reproduces(doc, 0.001, 30.0) and not C.reproduces(doc, 0.0011, 30.0)
+    assert C.reproduces(doc, 0.001, 60.0) and not C.reproduces(doc, 0.0011, 60.0)
+    doc["x0_max_by_speed_m"][1] = [0.001, 0.008, 0.008]             # only 1 Hz at 60 m/s limits it
+    assert C.reproduces(doc, 0.0069, 20.0)                          # 1 Hz at 20 m/s: 7 mm; 2 Hz at 40: 8.7 mm
+    assert not C.reproduces(doc, 0.0071, 20.0)
+    assert C.reproduces(doc, 0.0055, 30.0) and not C.reproduces(doc, 0.0056, 30.0)  # 1 Hz at 30 m/s: 5.5 mm
+    assert not C.reproduces(doc, 0.0, 19.9)                         # 3.02 Hz: beyond the table
+
+
+def test_the_shortest_pitch_of_a_pitch_document_is_where_longer_pitches_all_pass():
+    """The lift eases the demand with speed: X0_max(1 Hz, v) = 1 mm + 9 mm v / 60 m/s (8 mm at 2-3 Hz). A runway
+    of pitch L0 meets 1 Hz at v = L0 * 1 Hz, so L_min(X0) = 60 m (X0 - 1 mm) / 9 mm where that is above 20 m
+    (top frequency 3 Hz, the shortest tabulated pitch)."""
+    doc = _pitch_doc()
+    doc["x0_max_by_speed_m"] = [[0.001, 0.008, 0.008], [0.010, 0.008, 0.008]]
+    for x0 in (0.005, 0.007):
+        assert C.shortest_pitch(doc, x0) == pytest.approx(60.0 * (x0 - 0.001) / 0.009, abs=0.02)
+    assert C.shortest_pitch(doc, 0.002) == pytest.approx(20.0)       # every tabulated pitch passes
+    assert math.isinf(C.shortest_pitch(doc, 0.011))                  # not even the longest
+    assert C.largest_reproduced(doc, 30.0) == pytest.approx(0.0055, abs=2e-5)
+
+
+def test_the_pitch_demand_is_the_aircraft_at_the_runways_speed_and_below_the_envelope():
+    """Each cell of the pitch table is where the demand of the aircraft at that speed (lift, NLG delayed)
+    meets F_cap; the envelope (no lift, worst NLG phase) is an upper bound of every speed's demand, so its
+    X0_max is nowhere larger."""
+    from elisa_twin.command.gear_response import linearise, required_force
+    from elisa_twin.command.generator import ForceCommandGenerator
+    from elisa_twin.command.aircraft import load_aircraft
+    from elisa_twin.params import load_rig
+    cl = {"mean_n": 30e3, "cases": [{"freq_hz": 0.2}, {"freq_hz": 30.0}],
+          "amplitudes": [{"amplitude_n": 10e3, "bandwidth_hz": 4.0}, {"amplitude_n": 30e3, "bandwidth_hz": 2.5}]}
+    freqs = [1.6, 2.25]
+    pitch = C.capability(cl, freqs=freqs, speed=20.0, demand="pitch", x0_grid=[0.006])
+    env = C.capability(cl, freqs=freqs, speed=20.0, x0_grid=[0.006])
+    assert pitch["pitch_speeds_mps"] == [0.0, 5.0, 10.0, 15.0, 20.0] and pitch["demand_kind"] == "pitch"
+    table = np.array(pitch["x0_max_by_speed_m"])
+    assert np.all(table >= np.array(env["x0_max_m"]) - 1e-5)
+    gen = ForceCommandGenerator(load_aircraft(), load_rig("baseline"))
+    lm = linearise(speed=15.0, generator=gen)
+    for j, f in enumerate(freqs):
+        x0 = table[3, j]
+        assert 0 < x0 < 0.1
+        assert required_force([f], x0, model=lm, nose="delayed")[0] == pytest.approx(30e3, rel=2e-3)
+    assert pitch["min_pitch_m"][0] == pytest.approx(C.shortest_pitch(pitch, 0.006))

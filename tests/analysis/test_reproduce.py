@@ -178,8 +178,11 @@ def test_quick_reproduction_writes_the_report(tmp_path, capsys):
         assert f"| {r['id']} |" in md
     assert {r["id"] for r in rows if r["status"] == "not run"} >= {"R6", "R7"}
     assert all(r["status"] != "not run" for r in rows if r["id"] in ("R3", "R5"))
-    # R4: the capability rows run; its time-domain checks (five landings braking, five quasi-steady) are full mode only
-    assert all(r["status"] != "not run" for r in rows if r["id"] == "R4" and not r["what"].startswith("time-domain"))
+    # R4: the capability rows run; the pitch demand's table (~50 s) and its time-domain checks (five landings
+    # braking, five quasi-steady) are full mode only
+    full_only = [r for r in rows if r["id"] == "R4" and (r["what"].startswith("time-domain") or "--demand pitch" in r["what"])]
+    assert all(r["status"] != "not run" for r in rows if r["id"] == "R4" and r not in full_only)
+    assert [r["status"] for r in full_only if "--demand pitch" in r["what"]] == ["not run"] * 2
     assert [r["status"] for r in rows if r["what"].startswith("time-domain")] == ["not run"] * 2
     assert all(s["ok"] or s.get("skipped") for s in doc["steps"]), doc["steps"]
     for name in ("fig10_open_loop.png", "fig10_open_loop_locked.png", "fig11_closed_loop.png", "fig11_closed_loop_locked.png",
