@@ -341,7 +341,7 @@ class Twin:
                 self.faults.count, prot.code if prot is not None else 0]
 
     def _run_compiled(self, n_steps, meas, out, rig_p, rows, pos, quat, pose_t, body_ids, c_hla, c_brake, c_gen,
-                      gen_names, emit, bar, sent_rows, block_rows) -> tuple[int, int, int]:
+                      gen_index, emit, bar, sent_rows, block_rows) -> tuple[int, int, int]:
         """`run`'s base steps in compiled_loop.run_block, Python only for the controller tick (the same
         calls as the Python loop's, in its order); returns (k, rows recorded, pose rows recorded)."""
         from . import compiled_loop as C
@@ -408,8 +408,8 @@ class Twin:
         c_w = self.rig.wheel.bearing_damping
         pose_every = self.n_pose // self.n_rec
         motor_torque = 0.0
-        gen_values = (operator.itemgetter(*gen_names) if len(gen_names) > 1 else
-                      (lambda v: (v[gen_names[0]],)) if gen_names else None)
+        gen_values = (operator.itemgetter(*gen_index) if len(gen_index) > 1 else
+                      (lambda v: (v[gen_index[0]],)) if gen_index else None)
         k = C.run_block(True, 0, *kernel_args)
         while True:
             row, prow, status = counters.tolist()
@@ -460,7 +460,7 @@ class Twin:
             if n_brake:
                 vals.append(brake.clamp_cmd)
             if gen_values is not None:
-                vals += gen_values(gen.signals())
+                vals += gen_values(gen.signal_values())
             held_vals[:] = vals
             io[C.IO_STOP] = 1.0 if sc.end_when_done and (cmd.phase == DONE or seq.halted) else 0.0
             k = C.run_block(False, k, *kernel_args)
@@ -514,7 +514,7 @@ class Twin:
         n_hla, n_brake = len(self.hla.SIGNALS), len(self.brake.SIGNALS)
         c_gen = c_brake + n_brake
         gen = self.generator
-        gen_names = list(units)[c_gen:]
+        gen_index = [list(GENERATOR_SIGNALS).index(n) for n in list(units)[c_gen:]]   # in gen.signal_values()
         n_pose_rows = n_steps // n_pose + 1
         body_ids = np.array([a.body_ids[b] for b in MOVING_BODIES if b in a.body_ids], dtype=np.int64)
         pose_names = [b for b in MOVING_BODIES if b in a.body_ids]
@@ -557,7 +557,7 @@ class Twin:
         if compiled:
             k, row, prow = self._run_compiled(
                 n_steps, meas, out, rig_p, rows, pos, quat, pose_t, body_ids, c_hla, c_brake, c_gen,
-                gen_names, emit if on_block is not None else None, bar, lambda: sent, block_rows)
+                gen_index, emit if on_block is not None else None, bar, lambda: sent, block_rows)
         else:
             while k <= n_steps:
                 t = k * dt
@@ -586,8 +586,8 @@ class Twin:
                     if n_brake:
                         r[c_brake:c_brake + n_brake] = brake.signal_values()
                     if gen is not None:
-                        values = gen.signals()
-                        r[c_gen:] = [values[n] for n in gen_names]
+                        values = gen.signal_values()
+                        r[c_gen:] = [values[i] for i in gen_index]
                     row += 1
                     if k % n_pose == 0:
                         pose_t[prow] = t

@@ -21,7 +21,8 @@ Integration: classical RK4 at a fixed substep h (default 0.1 ms; the stiffest mo
 and the tire on the unsprung masses, omega h <= 0.12, and the friction regularisation slope
 F_c/(v_f m_u) h ~ 0.4, inside RK4's stability region) in one numba kernel per block period. The speed v
 is held over a period, so the gear positions and the runway input at every RK4 stage are known in
-advance and are evaluated by the (numpy) runway profile before the kernel runs.
+advance and are evaluated by the (numpy) runway profile before the kernel runs (a flat runway, zero
+everywhere, is not sampled).
 
 Discrete block (DESIGN §2 rule 3): ``period`` (default the rig's controller period, 1 ms), ``reset(...)``,
 ``step(t, drum_tip_speed) -> F_cmd`` [N] advances the model to time t (whole periods, the speed held
@@ -136,34 +137,37 @@ def model_derivatives(y, v, a_x, xm, xmd, xn, xnd, ac, tab, sa_m, gp_m, sa_n, gp
 
 
 @njit(cache=True)
-def integrate(y, n, h, v, a_x, rw, ac, tab, sa_m, gp_m, sa_n, gp_n, out):
-    """Advance y in place by n RK4 substeps of h [s] at speed v, acceleration a_x; rw (4, 2n+1): runway x_m,
-    x_m', x_n, x_n'
-    at the substep starts, midpoints and ends (column 2i, 2i+1, 2i+2). out = outputs at the final state."""
+def integrate(y, n, h, v, a_x, x, d, ac, tab, sa_m, gp_m, sa_n, gp_n, out):
+    """Advance y in place by n RK4 substeps of h [s] at speed v, acceleration a_x; x, d (2 m, m = 2n+1): the
+    runway elevation [m] and slope [-] at the RK4 stage positions, [MLG stages, NLG stages], each stage at
+    a substep start, midpoint and end (index 2i, 2i+1, 2i+2); the runway input rate under a gear is
+    slope * v. out = outputs at the final state."""
     k1 = np.empty(N_STATE)
     k2 = np.empty(N_STATE)
     k3 = np.empty(N_STATE)
     k4 = np.empty(N_STATE)
     yt = np.empty(N_STATE)
+    m = 2 * n + 1
     for i in range(n):
         j = 2 * i
-        model_derivatives(y, v, a_x, rw[0, j], rw[1, j], rw[2, j], rw[3, j], ac, tab, sa_m, gp_m, sa_n, gp_n, k1, out)
+        model_derivatives(y, v, a_x, x[j], d[j] * v, x[m + j], d[m + j] * v, ac, tab, sa_m, gp_m, sa_n, gp_n, k1,
+                          out)
         for q in range(N_STATE):
             yt[q] = y[q] + 0.5 * h * k1[q]
-        model_derivatives(yt, v, a_x, rw[0, j + 1], rw[1, j + 1], rw[2, j + 1], rw[3, j + 1], ac, tab, sa_m, gp_m,
+        model_derivatives(yt, v, a_x, x[j + 1], d[j + 1] * v, x[m + j + 1], d[m + j + 1] * v, ac, tab, sa_m, gp_m,
                           sa_n, gp_n, k2, out)
         for q in range(N_STATE):
             yt[q] = y[q] + 0.5 * h * k2[q]
-        model_derivatives(yt, v, a_x, rw[0, j + 1], rw[1, j + 1], rw[2, j + 1], rw[3, j + 1], ac, tab, sa_m, gp_m,
+        model_derivatives(yt, v, a_x, x[j + 1], d[j + 1] * v, x[m + j + 1], d[m + j + 1] * v, ac, tab, sa_m, gp_m,
                           sa_n, gp_n, k3, out)
         for q in range(N_STATE):
             yt[q] = y[q] + h * k3[q]
-        model_derivatives(yt, v, a_x, rw[0, j + 2], rw[1, j + 2], rw[2, j + 2], rw[3, j + 2], ac, tab, sa_m, gp_m,
+        model_derivatives(yt, v, a_x, x[j + 2], d[j + 2] * v, x[m + j + 2], d[m + j + 2] * v, ac, tab, sa_m, gp_m,
                           sa_n, gp_n, k4, out)
         for q in range(N_STATE):
             y[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
-    m = 2 * n
-    model_derivatives(y, v, a_x, rw[0, m], rw[1, m], rw[2, m], rw[3, m], ac, tab, sa_m, gp_m, sa_n, gp_n, k1, out)
+    j = 2 * n
+    model_derivatives(y, v, a_x, x[j], d[j] * v, x[m + j], d[m + j] * v, ac, tab, sa_m, gp_m, sa_n, gp_n, k1, out)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -303,8 +307,7 @@ class ForceCommandGenerator:
         self._tau = 0.5 * self.substep * np.arange(2 * self.n_sub + 1)
         self._tau2 = np.empty(2 * self._tau.size)           # offsets of the RK4 stage positions (MLG, NLG)
         self._pos = np.empty(2 * self._tau.size)
-        self._rw = np.zeros((4, 2 * self.n_sub + 1))
-        self._rw0 = np.zeros((4, 1))
+        self._flat_samples = np.zeros(2 * self._tau.size)   # a flat runway's elevations and slopes there
         self._tau_v = math.nan
         self._y = np.zeros(N_STATE)
         self._out = np.zeros(N_OUT)
@@ -363,44 +366,37 @@ class ForceCommandGenerator:
 
     def _refresh_outputs(self) -> None:
         s = self._s
-        v = self._v
-        rw = self._rw0
-        rw[0, 0] = self.runway.elevation(s)
-        rw[1, 0] = self.runway.slope(s) * v
-        rw[2, 0] = self.runway.elevation(s + self.wheelbase)
-        rw[3, 0] = self.runway.slope(s + self.wheelbase) * v
-        integrate(self._y, 0, self.substep, v, self._a, rw, self._ac, self._tab, self._sa_m, self._gp_m, self._sa_n,
-                  self._gp_n, self._out)
+        x = np.array([self.runway.elevation(s), self.runway.elevation(s + self.wheelbase)], dtype=np.float64)
+        d = np.array([self.runway.slope(s), self.runway.slope(s + self.wheelbase)], dtype=np.float64)
+        integrate(self._y, 0, self.substep, self._v, self._a, x, d, self._ac, self._tab, self._sa_m, self._gp_m,
+                  self._sa_n, self._gp_n, self._out)
 
     def _advance(self, v: float) -> None:
         if self._fresh:
             self._fresh = False
         elif self.braking_load_transfer:
             self._a += self._alpha * ((v - self._v) / self.period - self._a)
-        m = self._tau.size
-        if v != self._tau_v:
-            np.multiply(self._tau, v, out=self._tau2[:m])
-            np.add(self._tau2[:m], self.wheelbase, out=self._tau2[m:])
-            self._tau_v = v
         t_start = self.time
         s0 = self._s
-        front0 = s0 + self.wheelbase
         pending = self.runway.pending_start_times()
         if pending and pending[0] <= t_start + self.period:
+            front0 = s0 + self.wheelbase
             for ts in pending:
                 if ts <= t_start + self.period:
                     self.runway = self.runway.resolve(ts, front0 + v * max(ts - t_start, 0.0))
-        pos = self._pos
-        np.add(self._tau2, s0, out=pos)                    # [MLG stages, NLG stages]
-        m = self._tau.size
-        rw = self._rw
-        x = self.runway.elevation(pos)
-        d = self.runway.slope(pos)
-        rw[0] = x[:m]
-        rw[2] = x[m:]
-        np.multiply(d[:m], v, out=rw[1])
-        np.multiply(d[m:], v, out=rw[3])
-        integrate(self._y, self.n_sub, self.substep, v, self._a, rw, self._ac, self._tab, self._sa_m, self._gp_m,
+        if isinstance(self.runway, Flat):                  # zero everywhere: no positions, no samples
+            x = d = self._flat_samples
+        else:
+            m = self._tau.size
+            if v != self._tau_v:
+                np.multiply(self._tau, v, out=self._tau2[:m])
+                np.add(self._tau2[:m], self.wheelbase, out=self._tau2[m:])
+                self._tau_v = v
+            pos = self._pos
+            np.add(self._tau2, s0, out=pos)                # [MLG stages, NLG stages]
+            x = self.runway.elevation(pos)
+            d = self.runway.slope(pos)
+        integrate(self._y, self.n_sub, self.substep, v, self._a, x, d, self._ac, self._tab, self._sa_m, self._gp_m,
                   self._sa_n, self._gp_n, self._out)
         self._s = s0 + v * self.period
         self._v = v
@@ -524,14 +520,14 @@ class ForceCommandGenerator:
     def x_rw_nlg(self) -> float:
         return float(self.runway.elevation(self._s + self.wheelbase))
 
+    def signal_values(self) -> list[float]:
+        """Current values of the SIGNALS, in their order (SI floats): what the loop records every tick."""
+        o = self._out.tolist()
+        y = self._y.tolist()
+        return [o[O_F_MLG], self._v, y[0], y[1], y[2], self._a, o[O_LIFT], o[O_TAIL_LIFT], o[O_DRAG], o[O_THRUST],
+                self.x_rw, self.x_rw_nlg, self._s, o[O_F_MLG], o[O_F_NLG], o[O_S_MLG], o[O_S_NLG], o[O_FT_MLG],
+                o[O_FT_NLG]]
+
     def signals(self) -> dict[str, float]:
         """Current values of the SIGNALS (name -> SI float)."""
-        return {
-            "force_cmd_aircraft": self.f_cmd, "aircraft_speed": self.aircraft_speed, "aircraft_z": self.aircraft_z,
-            "aircraft_vertical_speed": self.aircraft_vertical_speed, "aircraft_pitch": self.aircraft_pitch,
-            "longitudinal_acceleration": self.longitudinal_acceleration,
-            "lift": self.lift, "tail_lift": self.tail_lift, "drag": self.drag, "thrust": self.thrust,
-            "x_rw": self.x_rw, "x_rw_nlg": self.x_rw_nlg, "runway_position": self.runway_position,
-            "f_mlg": self.f_mlg, "f_nlg": self.f_nlg, "mlg_stroke": self.mlg_stroke, "nlg_stroke": self.nlg_stroke,
-            "mlg_tire_force": self.mlg_tire_force, "nlg_tire_force": self.nlg_tire_force,
-        }
+        return dict(zip(SIGNALS, self.signal_values()))
