@@ -259,9 +259,13 @@ class EBrake:
     def check_rates(self, dt: float, n_sub: int):
         return [check_rates(self.p_ema[i], dt, n_sub) for i in range(N_EMA)]
 
-    def force_commands(self, clamp_cmd: float) -> np.ndarray:
-        """Equal share of a clamp-force command [N] for the four EMAs."""
-        return np.full(N_EMA, max(float(clamp_cmd), 0.0) / N_EMA)
+    def force_commands(self, clamp_cmd: float, out: np.ndarray | None = None) -> np.ndarray:
+        """Equal share of a clamp-force command [N] for the four EMAs (written into `out` when given)."""
+        share = max(float(clamp_cmd), 0.0) / N_EMA
+        if out is None:
+            return np.full(N_EMA, share)
+        out.fill(share)
+        return out
 
     def step(self, ema_states, stack_state, force_cmd, dt, n_sub, out=None) -> np.ndarray:
         if out is None:

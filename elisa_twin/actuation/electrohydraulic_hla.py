@@ -182,7 +182,7 @@ class ElectroHydraulicHla:
         supply transducer is of the chamber transducers' class; it reads the supply the faults leave)."""
         s = self.p1_sensor
         fs = s.p.full_scale
-        p_s = min(max(round(self.p[H_PS] / s.lsb) * s.lsb, -fs), fs)
+        p_s = min(max(round(float(self.p[H_PS]) / s.lsb) * s.lsb, -fs), fs)    # float: round() of a numpy scalar is slow
         return self._f_z, self._x, s.sample(), self.p2_sensor.sample(), p_s
 
     def leave_force_control(self) -> None:

@@ -91,7 +91,7 @@ class ElectromechanicalBrake:
 
     def control(self, t: float, brake_cmd: float, meas) -> None:
         self.clamp_cmd = max(brake_cmd, 0.0) / self.torque_per_clamp
-        self.f_cmds = self.brake.force_commands(self.clamp_cmd)
+        self.f_cmds = self.brake.force_commands(self.clamp_cmd, out=self.f_cmds)   # in place: once per period
 
     def step(self, dt: float, meas) -> float:
         if self._idle:
