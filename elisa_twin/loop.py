@@ -406,6 +406,7 @@ class Twin:
                        hla_p, hla_out, ema_states, stack_state, f_cmds, p_ema, p_stack, brk_out, jam, jam_frozen,
                        rows, held_cols, held_vals, d.xpos, d.xquat, body_ids, pos, quat, pose_t, counters)
         c_w = self.rig.wheel.bearing_damping
+        ctrl, i_brake = d.ctrl, int(a.ctrl_adr[P.A_BRAKE])
         pose_every = self.n_pose // self.n_rec
         motor_torque = 0.0
         gen_values = (operator.itemgetter(*gen_index) if len(gen_index) > 1 else
@@ -417,7 +418,7 @@ class Twin:
                 while row - sent_rows() >= block_rows:
                     upto = sent_rows() + block_rows
                     emit(upto, -(-upto // pose_every))
-            if row:
+            if row and bar.enabled:
                 bar.update(float(rows[row - 1, 0]), PHASE_NAMES[cmd.phase])
             if k > 0:                                   # the compiled steps' state, where Python reads it
                 for s, (y, yd) in zip(sensors, sens.tolist()):
@@ -427,10 +428,10 @@ class Twin:
                 else:
                     hla.force = float(io[C.IO_HLA_FORCE])
                 if ebrake:
-                    brake._idle = io[C.IO_IDLE] != 0.0
+                    brake._idle = bool(io[C.IO_IDLE] != 0.0)
                     brake.torque = float(io[C.IO_BRAKE_TORQUE])
                 else:
-                    brake.torque = float(d.ctrl[a.ctrl_adr[P.A_BRAKE]])
+                    brake.torque = float(ctrl[i_brake])
             if status != C.TICK:
                 break
             t = k * dt                                   # the controller tick, as in the Python loop

@@ -71,6 +71,8 @@ class Sequencer:
         self.out = SequencerOutput(z_ref=self.sc.initial.gap)
         self._settled_since: float | None = None
         self._lift_from_platform = False
+        # the spin-up motor's drum speed set [rad/s], held every period
+        self._drum_target = self.sc.spin_up.target_tip_speed / self.drum_radius if self.sc.spin_up is not None else 0.0
         self.halted = False                 # the emergency lift is done: an end_when_done run ends
         self.out.phase = SPIN_UP if self.sc.spin_up is not None else DESCENT
         if self.out.phase == DESCENT:
@@ -163,7 +165,7 @@ class Sequencer:
         out.force_cmd = force
         out.brake_cmd = max(self.brake_schedule.value(t, self.events), 0.0) if out.phase in (BRAKING, STANDSTILL) else 0.0
         out.drum_engaged = out.phase == SPIN_UP
-        out.drum_target = sc.spin_up.target_tip_speed / self.drum_radius if sc.spin_up is not None else 0.0
+        out.drum_target = self._drum_target
         return out
 
     def _ascend(self, t: float, meas) -> None:
