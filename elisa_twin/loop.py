@@ -35,7 +35,6 @@ what falls back to the Python loop, is in compiled_loop.py.
 from __future__ import annotations
 
 import math
-import operator
 import sys
 import time
 from dataclasses import dataclass, field
@@ -409,8 +408,7 @@ class Twin:
         ctrl, i_brake = d.ctrl, int(a.ctrl_adr[P.A_BRAKE])
         pose_every = self.n_pose // self.n_rec
         motor_torque = 0.0
-        gen_values = (operator.itemgetter(*gen_index) if len(gen_index) > 1 else
-                      (lambda v: (v[gen_index[0]],)) if gen_index else None)
+        gen_all = gen_index == list(range(len(GENERATOR_SIGNALS)))    # every generator signal, in order
         k = C.run_block(True, 0, *kernel_args)
         while True:
             row, prow, status = counters.tolist()
@@ -460,8 +458,9 @@ class Twin:
                 vals += hla.signal_values()[4:]
             if n_brake:
                 vals.append(brake.clamp_cmd)
-            if gen_values is not None:
-                vals += gen_values(gen.signal_values())
+            if gen_index:
+                gen_vals = gen.signal_values()
+                vals += gen_vals if gen_all else [gen_vals[i] for i in gen_index]
             held_vals[:] = vals
             io[C.IO_STOP] = 1.0 if sc.end_when_done and (cmd.phase == DONE or seq.halted) else 0.0
             k = C.run_block(False, k, *kernel_args)
