@@ -35,7 +35,6 @@ what falls back to the Python loop, is in compiled_loop.py.
 from __future__ import annotations
 
 import math
-import operator
 import sys
 import time
 from dataclasses import dataclass, field
@@ -341,7 +340,7 @@ class Twin:
                 self.faults.count, prot.code if prot is not None else 0]
 
     def _run_compiled(self, n_steps, meas, out, rig_p, rows, pos, quat, pose_t, body_ids, c_hla, c_brake, c_gen,
-                      gen_names, emit, bar, sent_rows, block_rows) -> tuple[int, int, int]:
+                      gen_index, emit, bar, sent_rows, block_rows) -> tuple[int, int, int]:
         """`run`'s base steps in compiled_loop.run_block, Python only for the controller tick (the same
         calls as the Python loop's, in its order); returns (k, rows recorded, pose rows recorded)."""
         from . import compiled_loop as C
@@ -406,10 +405,10 @@ class Twin:
                        hla_p, hla_out, ema_states, stack_state, f_cmds, p_ema, p_stack, brk_out, jam, jam_frozen,
                        rows, held_cols, held_vals, d.xpos, d.xquat, body_ids, pos, quat, pose_t, counters)
         c_w = self.rig.wheel.bearing_damping
+        ctrl, i_brake = d.ctrl, int(a.ctrl_adr[P.A_BRAKE])
         pose_every = self.n_pose // self.n_rec
         motor_torque = 0.0
-        gen_values = (operator.itemgetter(*gen_names) if len(gen_names) > 1 else
-                      (lambda v: (v[gen_names[0]],)) if gen_names else None)
+        gen_all = gen_index == list(range(len(GENERATOR_SIGNALS)))    # every generator signal, in order
         k = C.run_block(True, 0, *kernel_args)
         while True:
             row, prow, status = counters.tolist()
@@ -417,7 +416,7 @@ class Twin:
                 while row - sent_rows() >= block_rows:
                     upto = sent_rows() + block_rows
                     emit(upto, -(-upto // pose_every))
-            if row:
+            if row and bar.enabled:
                 bar.update(float(rows[row - 1, 0]), PHASE_NAMES[cmd.phase])
             if k > 0:                                   # the compiled steps' state, where Python reads it
                 for s, (y, yd) in zip(sensors, sens.tolist()):
@@ -427,10 +426,10 @@ class Twin:
                 else:
                     hla.force = float(io[C.IO_HLA_FORCE])
                 if ebrake:
-                    brake._idle = io[C.IO_IDLE] != 0.0
+                    brake._idle = bool(io[C.IO_IDLE] != 0.0)
                     brake.torque = float(io[C.IO_BRAKE_TORQUE])
                 else:
-                    brake.torque = float(d.ctrl[a.ctrl_adr[P.A_BRAKE]])
+                    brake.torque = float(ctrl[i_brake])
             if status != C.TICK:
                 break
             t = k * dt                                   # the controller tick, as in the Python loop
@@ -459,8 +458,9 @@ class Twin:
                 vals += hla.signal_values()[4:]
             if n_brake:
                 vals.append(brake.clamp_cmd)
-            if gen_values is not None:
-                vals += gen_values(gen.signals())
+            if gen_index:
+                gen_vals = gen.signal_values()
+                vals += gen_vals if gen_all else [gen_vals[i] for i in gen_index]
             held_vals[:] = vals
             io[C.IO_STOP] = 1.0 if sc.end_when_done and (cmd.phase == DONE or seq.halted) else 0.0
             k = C.run_block(False, k, *kernel_args)
@@ -514,7 +514,7 @@ class Twin:
         n_hla, n_brake = len(self.hla.SIGNALS), len(self.brake.SIGNALS)
         c_gen = c_brake + n_brake
         gen = self.generator
-        gen_names = list(units)[c_gen:]
+        gen_index = [list(GENERATOR_SIGNALS).index(n) for n in list(units)[c_gen:]]   # in gen.signal_values()
         n_pose_rows = n_steps // n_pose + 1
         body_ids = np.array([a.body_ids[b] for b in MOVING_BODIES if b in a.body_ids], dtype=np.int64)
         pose_names = [b for b in MOVING_BODIES if b in a.body_ids]
@@ -557,7 +557,7 @@ class Twin:
         if compiled:
             k, row, prow = self._run_compiled(
                 n_steps, meas, out, rig_p, rows, pos, quat, pose_t, body_ids, c_hla, c_brake, c_gen,
-                gen_names, emit if on_block is not None else None, bar, lambda: sent, block_rows)
+                gen_index, emit if on_block is not None else None, bar, lambda: sent, block_rows)
         else:
             while k <= n_steps:
                 t = k * dt
@@ -586,8 +586,8 @@ class Twin:
                     if n_brake:
                         r[c_brake:c_brake + n_brake] = brake.signal_values()
                     if gen is not None:
-                        values = gen.signals()
-                        r[c_gen:] = [values[n] for n in gen_names]
+                        values = gen.signal_values()
+                        r[c_gen:] = [values[i] for i in gen_index]
                     row += 1
                     if k % n_pose == 0:
                         pose_t[prow] = t
