@@ -198,6 +198,7 @@ def analyze_envelope_runs(cap: dict, out_dir: str | Path, points=None, workers: 
                            "command": f"elisa-twin run {path}", **j})
     doc = {"base_scenario": BASE_SCENARIO, "deceleration": deceleration,
            "brake_torque_n_m": DECELERATIONS[deceleration], "speed_mps": v_max, "criterion_db": GAIN_LIMIT_DB,
+           "capability_demand": cap.get("demand_kind", "envelope"),
            "saturation_limit": cap.get("saturation_limit"),
            "window_ratio": WINDOW_RATIO, "min_force_n": MIN_FORCE, "points": doc_points,
            "contradictions": [p["name"] for p in doc_points if p["agrees"] is False],

@@ -237,12 +237,14 @@ def rows_r4_runs(doc: dict, command: str) -> list[Row]:
     or not (-3 dB in every tested frequency window while braking from 60 m/s); pass = it agrees."""
     from .report import FAIL, PASS
     rows = []
+    kind = doc.get("capability_demand", "envelope")
+    envelope = "the envelope" if kind == "envelope" else f"the {kind}-demand envelope"
     for q in doc["points"]:
-        where = "inside" if q["inside_envelope"] else "outside"
+        where = ("inside " if q["inside_envelope"] else "outside ") + envelope
         sat = q.get("largest_window_saturation")
         if q["agrees"] is None:
             rows.append(info_row("R4", f"time domain, {doc.get('deceleration', 'braking')}: {q['x0_m'] * 1e3:g} mm / "
-                                       f"{q['pitch_m']:.3g} m from 60 m/s ({where} the envelope)",
+                                       f"{q['pitch_m']:.3g} m from 60 m/s ({where})",
                                  "the envelope's prediction", f"untested: no frequency window with "
                                  f"{doc.get('min_force_n', 500):g} N of command", f"{command} && {q['command']}"))
             continue
@@ -251,7 +253,7 @@ def rows_r4_runs(doc: dict, command: str) -> list[Row]:
                 + ("" if sat is None or not math.isfinite(sat) else f" (at most {sat * 100:.0f} % of a window)")
                 + (", contact lost" if q["contact_lost"] else ""))
         rows.append(Row("R4", f"time domain, {doc.get('deceleration', 'braking')}: {q['x0_m'] * 1e3:g} mm / "
-                              f"{q['pitch_m']:.3g} m from 60 m/s ({where} the envelope)", f"{'reproduced' if q['inside_envelope'] else 'not reproduced'} (the envelope)",
+                              f"{q['pitch_m']:.3g} m from 60 m/s ({where})", f"{'reproduced' if q['inside_envelope'] else 'not reproduced'} (the envelope)",
                         twin, "agrees with the envelope", PASS if q["agrees"] else FAIL,
                         f"{command} && {q['command']}", value=q["worst_gain_db"], unit="dB",
                         why=None if q["agrees"] else "the envelope from the closed-loop tests and the run disagree"))
