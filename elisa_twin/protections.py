@@ -243,6 +243,9 @@ class Protections:
         def num(x):
             return None if x is None or not math.isfinite(x) else float(x)
 
+        def when(t):                                 # as the summary's events_s: to the microsecond
+            return None if t is None else round(t, 6)
+
         monitors = {}
         for name in MONITORS:
             d = self.detectors.get(name)
@@ -250,14 +253,14 @@ class Protections:
             row = {"enabled": d is not None, "unit": UNITS[name], "persistence_s": cfg.persistence}
             if d is not None:
                 row.update(lower=num(d.lower), upper=num(d.upper), min=num(d.min), max=num(d.max),
-                           trip_time_s=d.trip_time)
+                           trip_time_s=when(d.trip_time))
             monitors[name] = row
         out: dict = {"tripped": self.first is not None, "first": self.first}
         if self.first is not None:
             d = self.detectors[self.first]
-            out.update(trip_time_s=d.trip_time, value=float(d.trip_value), threshold=float(d.trip_bound),
+            out.update(trip_time_s=when(d.trip_time), value=float(d.trip_value), threshold=float(d.trip_bound),
                        unit=UNITS[self.first],
-                       trips_s={n: self.detectors[n].trip_time for n in MONITORS
+                       trips_s={n: when(self.detectors[n].trip_time) for n in MONITORS
                                 if n in self.detectors and self.detectors[n].trip_time is not None})
         out["monitors"] = monitors
         return out

@@ -84,21 +84,40 @@ def test_load_cell_bias_puts_the_true_force_below_the_command():
 
 
 def test_valve_null_bias_is_taken_up_by_the_integral(sine_healthy):
-    """+2 % null shift: eq. (1)'s output settles 0.02 lower; the tracking error grows by less than 5 %
-    (measured +2.9 %: the slow integral under the feed-forward takes the bias up over ~3 s)."""
+    """+2 % null shift: eq. (1)'s output settles 0.02 lower and the tracking error changes by less than 5 %
+    (the slow integral under the feed-forward takes the bias up over ~3 s; measured +2.9 % with K_F 6.2e-6,
+    -1.8 % with 6.0e-6: what is left of the bias's transient in the window is small against the sine's own
+    error of ~1 kN rms, and its sign follows the calibration, so the bound is on the size of the change)."""
     faulty = et.run("fault-valve-null-bias", progress=False)
     shift = np.mean(_win(faulty, "force_loop_cmd", 5, 6)) - np.mean(_win(sine_healthy, "force_loop_cmd", 5, 6))
     assert shift == pytest.approx(-0.02, abs=0.002)
     rms = [np.sqrt(np.mean((_win(r, "load_cell_force", 4, 6) - _win(r, "force_cmd", 4, 6)) ** 2))
            for r in (faulty, sine_healthy)]
-    assert rms[1] <= rms[0] < 1.05 * rms[1]
+    assert abs(rms[0] / rms[1] - 1.0) < 0.05
 
 
-def test_rt_overrun_lags_a_little_more_and_stays_stable(sine_healthy):
+def _first_harmonics(r, f0=2.0, t0=4.0, t1=6.0):
+    """(command, load-cell force) first harmonics at f0 over whole periods (complex, arbitrary scale)."""
+    t = _win(r, "time", t0, t1)
+    e = np.exp(-2j * np.pi * f0 * t)
+    return [np.sum((_win(r, n, t0, t1) - np.mean(_win(r, n, t0, t1))) * e) for n in ("force_cmd", "load_cell_force")]
+
+
+def test_rt_overrun_overshoots_a_little_and_stays_stable(sine_healthy):
+    """One more controller period (1 ms) between the readings and the valve. The velocity compensation's
+    lead (7 ms) was set for the nominal delays; 1 ms more leaves a flow error ~ A1 tau a on the moving leg,
+    which at 2 Hz (a = -omega^2 x) is in phase with the leg's displacement and so with the force: more force,
+    not more lag. Measured at 2 Hz: +0.90 dB and -3.3 deg (K_F 6.0e-6; +0.84 dB, -2.7 deg with 6.2e-6), the
+    tracking rms within 1 %. Bounds: +0.3..+1.5 dB, the phase within 5 deg, the rms within 15 %, finite."""
     faulty = et.run("fault-rt-overrun", progress=False)
+    (cf, lf), (ch, lh) = _first_harmonics(faulty), _first_harmonics(sine_healthy)
+    d_gain = 20 * np.log10(abs(lf / cf) / abs(lh / ch))
+    d_phase = float(np.degrees(np.angle((lf / cf) / (lh / ch))))
+    assert 0.3 < d_gain < 1.5
+    assert abs(d_phase) < 5.0
     rms = [np.sqrt(np.mean((_win(r, "load_cell_force", 4, 6) - _win(r, "force_cmd", 4, 6)) ** 2))
            for r in (faulty, sine_healthy)]
-    assert rms[1] < rms[0] < 1.15 * rms[1]       # measured +9.2 %: the feed-forward's lead arrives 1 ms later
+    assert abs(rms[0] / rms[1] - 1.0) < 0.15
     assert np.all(np.isfinite(faulty["force_hla"]))
 
 
