@@ -165,3 +165,20 @@ def test_the_pitch_demand_is_the_aircraft_at_the_runways_speed_and_below_the_env
         assert 0 < x0 < 0.1
         assert required_force([f], x0, model=lm, nose="delayed")[0] == pytest.approx(30e3, rel=2e-3)
     assert pitch["min_pitch_m"][0] == pytest.approx(C.shortest_pitch(pitch, 0.006))
+
+
+def test_the_cli_writes_a_pitch_document(tmp_path, capsys):
+    """`analyze capability --demand pitch`: the table over speeds (0 and 5 m/s here), the shortest pitches from it."""
+    import json
+
+    from elisa_twin.cli import main
+    src = tmp_path / "closed_loop.json"
+    src.write_text(json.dumps({"mean_n": 30e3, "cases": [{"freq_hz": 10.0}],
+                               "amplitudes": [{"amplitude_n": 20e3, "bandwidth_hz": 3.0}]}))
+    assert main(["analyze", "capability", "--closed-loop", str(src), "--demand", "pitch", "--speed", "5",
+                 "--out", str(tmp_path / "p")]) == 0
+    doc = json.loads((tmp_path / "p" / "capability.json").read_text())
+    assert doc["demand_kind"] == "pitch" and doc["pitch_speeds_mps"] == [0.0, 5.0]
+    assert len(doc["x0_max_by_speed_m"]) == 2 and len(doc["x0_max_by_speed_m"][0]) == len(doc["frequency_hz"])
+    assert doc["min_pitch_m"][5] == pytest.approx(C.shortest_pitch(doc, doc["x0_m"][5]))
+    assert "pitch demand: 5 m/s done (2/2)" in capsys.readouterr().err
