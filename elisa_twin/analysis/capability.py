@@ -136,7 +136,8 @@ def min_pitch(freqs: np.ndarray, x0_max: np.ndarray, x0: float, speed: float) ->
     return speed / (f[i - 1] + x * (f[i] - f[i - 1]))
 
 
-PITCH_SPEED_STEP = 5.0      # m/s, speed grid of the pitch demand's table; lift ~ v^2, interpolated linearly between
+PITCH_SPEED_STEP = 5.0      # m/s, speed grid of the pitch demand's table, interpolated linearly between rows; measured
+                            # on the 30 kN leg tests, 5 -> 2.5 m/s: L_min(20 mm) 16.27 -> 16.31 m, L_min(30 mm) 23.35 -> 23.47 m
 
 
 def pitch_table(freqs: np.ndarray, cap: np.ndarray, speeds: np.ndarray, generator, progress=None) -> np.ndarray:
