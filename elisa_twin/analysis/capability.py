@@ -192,14 +192,18 @@ def shortest_pitch(doc: dict, x0: float, tol: float = 0.01) -> float:
         k -= 1
     if k == 0:
         return float(grid[0])
-    lo, hi = float(grid[k - 1]), float(grid[k])         # fails at lo, passes at hi
+    return _bisect(lambda L: reproduces(doc, x0, L), float(grid[k - 1]), float(grid[k]), tol, at_lo=False)[1]
+
+
+def _bisect(predicate, lo: float, hi: float, tol: float, at_lo: bool) -> tuple[float, float]:
+    """[lo, hi] narrowed to `tol` around the switch of `predicate`, which is `at_lo` at lo and not at hi."""
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
-        if reproduces(doc, x0, mid):
-            hi = mid
-        else:
+        if predicate(mid) == at_lo:
             lo = mid
-    return hi
+        else:
+            hi = mid
+    return lo, hi
 
 
 def largest_reproduced(doc: dict, pitch: float, tol: float = 1e-5) -> float:
@@ -213,16 +217,9 @@ def largest_reproduced(doc: dict, pitch: float, tol: float = 1e-5) -> float:
     if "x0_max_by_speed_m" not in doc:
         sel = f <= top + 1e-9
         return float(np.min(np.asarray(doc["x0_max_m"], float)[sel])) if sel.any() else X0_SEARCH_MAX
-    lo, hi = 0.0, X0_SEARCH_MAX
-    if reproduces(doc, hi, pitch):
-        return hi
-    while hi - lo > tol:
-        mid = 0.5 * (lo + hi)
-        if reproduces(doc, mid, pitch):
-            lo = mid
-        else:
-            hi = mid
-    return lo
+    if reproduces(doc, X0_SEARCH_MAX, pitch):
+        return X0_SEARCH_MAX
+    return _bisect(lambda x0: reproduces(doc, x0, pitch), 0.0, X0_SEARCH_MAX, tol, at_lo=True)[0]
 
 
 DEMANDS = {"envelope": "no lift, worst NLG phase (any speed)",
