@@ -298,7 +298,8 @@ def main_analyze(argv: list[str]) -> int:
                 raise UserError("X0 and L0 must be positive", key="--points")
         doc = analyze_envelope_runs(cap, Path(a.out), points=points, workers=_workers(a.workers),
                                     progress=lambda m: print(m, file=sys.stderr), deceleration=a.deceleration)
-        print(f"wrote {a.out}/ (envelope_runs.json, .csv, .png, runs/)")
+        print(f"wrote {a.out}/ (envelope_runs.json, .csv, .png, runs/); the envelope: {a.capability} "
+              f"(demand: {doc['capability_demand']})")
         for q in doc["points"]:
             print(f"  {q['x0_m'] * 1e3:5.1f} mm / {q['pitch_m']:6.2f} m: {'inside ' if q['inside_envelope'] else 'outside'} "
                   f"the envelope, {verdict(q['reproduced']).replace('not', 'NOT')} (worst gain "

@@ -122,3 +122,22 @@ def test_a_run_with_no_window_of_irregularity_force_is_untested_not_failed():
     j = E.judge(s, 0.002, 10.0, 60.0)
     assert not any(w["tested"] for w in j["windows"]) and j["reproduced"] is None
     assert E.verdict(j["reproduced"]) == "untested"
+
+
+def test_the_cli_runs_a_point_and_names_the_envelope_it_judged(tmp_path, capsys):
+    """`analyze envelope-runs --points 6:10` on a pitch-demand capability document: one braking run from 60 m/s,
+    its verdict printed with the document and its demand; the JSON says it was judged against that demand."""
+    import json
+
+    from elisa_twin.cli import main
+    cap = _cap() | {"demand_kind": "pitch", "pitch_speeds_mps": [0.0, 60.0],
+                    "x0_max_by_speed_m": [_cap()["x0_max_m"]] * 2}
+    src = tmp_path / "capability.json"
+    src.write_text(json.dumps(cap))
+    assert main(["analyze", "envelope-runs", "--capability", str(src), "--points", "6:20", "--workers", "1",
+                 "--out", str(tmp_path / "er")]) == 0
+    out = capsys.readouterr().out
+    assert f"the envelope: {src} (demand: pitch)" in out and "6.0 mm /  20.00 m: inside " in out
+    doc = json.loads((tmp_path / "er" / "envelope_runs.json").read_text())
+    assert doc["capability_demand"] == "pitch" and [p["inside_envelope"] for p in doc["points"]] == [True]
+    assert doc["points"][0]["reproduced"] is not None and (tmp_path / "er" / "runs" / "envelope-6mm-20m" / "signals.parquet").exists()
