@@ -47,6 +47,10 @@ it calls (plant.py, test_article/, actuators/) it would run stale code: actuator
 the whole cache in a folder named by a digest of all the sources, so an edit anywhere starts a fresh one;
 the bit-identity tests against the Python loop would catch a stale kernel too. The record columns are
 addressed by name in loop.py (PLANT_SIGNALS, _TICK_HELD, the IN_C_* slots) and passed in as indices.
+The arrays reach run_block as one table of their addresses and shapes (`array_table`, ARRAYS: one
+argument instead of 40, each of which numba would unbox at every call); the table holds no reference,
+so `loop.Twin._run_compiled` keeps the arrays for the run, and a component must not rebind one during
+it (as with the array arguments held for the run before, the kernel would go on with the old array).
 
 What runs here: both load actuators (electro-hydraulic, ideal), both brakes (E-brake, ideal), every
 fault kind (the HLA's act at the tick through hla.p and u_valve; ema_unpowered through the force
@@ -64,7 +68,7 @@ import os
 
 import numpy as np
 from llvmlite import ir
-from numba import njit, types
+from numba import carray, njit, types
 from numba.extending import intrinsic
 
 from actuators.ema import BRK_O_FN, BRK_O_FORCE, BRK_O_IQ, BRK_O_SPEED, brake_step
@@ -139,6 +143,95 @@ def mj_step_addresses() -> tuple[int, int]:
     return _MJ_STEP_ADDRESSES
 
 
+# ---- arrays: run_block's, by address and shape in one int64 table (`array_table`, made once per run) ----
+#: name, dtype, ndim of each, in the order of the AR_* rows. Why a table and not 40 array arguments: numba
+#: unboxes every array argument of a call (its type, a MemInfo made and freed: ~0.12 us each), ~5 us per
+#: controller tick for the 40 arrays; one table of their addresses is one argument.
+ARRAYS = (
+    ("step_fns", np.int64, 1), ("mj_addr", np.int64, 1), ("ints", np.int64, 1), ("io", np.float64, 1),
+    ("qpos", np.float64, 1), ("qvel", np.float64, 1), ("ctrl", np.float64, 1),
+    ("qadr", np.int64, 1), ("vadr", np.int64, 1), ("cadr", np.int64, 1),
+    ("tendon_damping", np.float64, 1), ("wrap_prm", np.float64, 1),
+    ("rig_p", np.float64, 1), ("sa_p", np.float64, 1), ("tire_p", np.float64, 1), ("out", np.float64, 1),
+    ("plant_cols", np.int64, 2), ("sens_p", np.float64, 2), ("sens", np.float64, 2),
+    ("hla_state", np.float64, 1), ("hla_p", np.float64, 1), ("hla_out", np.float64, 1),
+    ("ema_states", np.float64, 2), ("stack_state", np.float64, 1), ("f_cmds", np.float64, 1),
+    ("p_ema", np.float64, 2), ("p_stack", np.float64, 1), ("brk_out", np.float64, 1),
+    ("jam", np.int64, 1), ("jam_frozen", np.float64, 2),
+    ("rows", np.float64, 2), ("held_cols", np.int64, 1), ("held_vals", np.float64, 1),
+    ("xpos", np.float64, 2), ("xquat", np.float64, 2), ("body_ids", np.int64, 1),
+    ("pos", np.float64, 3), ("quat", np.float64, 3), ("pose_t", np.float64, 1), ("counters", np.int64, 1),
+)
+(AR_STEP_FNS, AR_MJ_ADDR, AR_INTS, AR_IO, AR_QPOS, AR_QVEL, AR_CTRL, AR_QADR, AR_VADR, AR_CADR,
+ AR_TENDON_DAMPING, AR_WRAP_PRM, AR_RIG_P, AR_SA_P, AR_TIRE_P, AR_OUT, AR_PLANT_COLS, AR_SENS_P, AR_SENS,
+ AR_HLA_STATE, AR_HLA_P, AR_HLA_OUT, AR_EMA_STATES, AR_STACK_STATE, AR_F_CMDS, AR_P_EMA, AR_P_STACK,
+ AR_BRK_OUT, AR_JAM, AR_JAM_FROZEN, AR_ROWS, AR_HELD_COLS, AR_HELD_VALS, AR_XPOS, AR_XQUAT, AR_BODY_IDS,
+ AR_POS, AR_QUAT, AR_POSE_T, AR_COUNTERS) = range(len(ARRAYS))
+assert all(globals()["AR_" + name.upper()] == i for i, (name, _, _) in enumerate(ARRAYS))
+
+
+def array_table(arrays: dict[str, np.ndarray]) -> np.ndarray:
+    """run_block's `arrays`: row i the address and shape (address, n0, n1, n2) of ARRAYS[i]. Each must be
+    a C-contiguous, writeable array of its dtype and ndim. The table holds no reference: the caller keeps
+    the arrays alive while run_block uses it, and must not rebind them (run_block works on these)."""
+    if list(arrays) != [name for name, _, _ in ARRAYS]:
+        raise ValueError(f"array_table: needs the arrays {', '.join(name for name, _, _ in ARRAYS)} in that order")
+    table = np.zeros((len(ARRAYS), 4), dtype=np.int64)
+    for i, (name, dtype, ndim) in enumerate(ARRAYS):
+        a = arrays[name]
+        if not (isinstance(a, np.ndarray) and a.dtype == dtype and a.ndim == ndim and a.flags.c_contiguous
+                and a.flags.writeable):
+            raise ValueError(f"array_table: {name} must be a C-contiguous writeable {ndim}-d {np.dtype(dtype)} array")
+        table[i, 0] = a.ctypes.data
+        table[i, 1:1 + ndim] = a.shape
+    return table
+
+
+@intrinsic
+def _f64_ptr(typingctx, addr):
+    """The address addr as a float64 pointer."""
+    sig = types.CPointer(types.float64)(types.intp)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
+    return sig, codegen
+
+
+@intrinsic
+def _i64_ptr(typingctx, addr):
+    """The address addr as an int64 pointer."""
+    sig = types.CPointer(types.int64)(types.intp)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
+    return sig, codegen
+
+
+@njit(cache=True)
+def _f1(table, i):
+    return carray(_f64_ptr(table[i, 0]), (table[i, 1],))
+
+
+@njit(cache=True)
+def _f2(table, i):
+    return carray(_f64_ptr(table[i, 0]), (table[i, 1], table[i, 2]))
+
+
+@njit(cache=True)
+def _f3(table, i):
+    return carray(_f64_ptr(table[i, 0]), (table[i, 1], table[i, 2], table[i, 3]))
+
+
+@njit(cache=True)
+def _i1(table, i):
+    return carray(_i64_ptr(table[i, 0]), (table[i, 1],))
+
+
+@njit(cache=True)
+def _i2(table, i):
+    return carray(_i64_ptr(table[i, 0]), (table[i, 1], table[i, 2]))
+
+
 @njit(cache=True)
 def _advance_sensor(sens, sens_p, i, x):
     """control/sensors.py Sensor.advance: one base step of the second-order sensor with x held."""
@@ -157,19 +250,56 @@ def _hold_jammed(ema_states, jam, jam_frozen):
 
 
 @njit(cache=True)
-def run_block(begin, k, step_fns, mj_addr, ints, io, dt,
-              qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, wrap_prm, rig_p, sa_p, tire_p, out, plant_cols,
-              sens_p, sens, hla_state, hla_p, hla_out,
-              ema_states, stack_state, f_cmds, p_ema, p_stack, brk_out, jam, jam_frozen,
-              rows, held_cols, held_vals, xpos, xquat, body_ids, pos, quat, pose_t, counters):
+def run_block(begin, k, dt, arrays):
     """Advance the run from base step k to the next controller tick (or the end); returns that step.
 
     begin: step k has not started (mj_step1 and the plant kernel are run first; the block then returns
     for the tick at k). Otherwise the tick at k is done: the actuators, the record, mj_step2 of k, then
-    steps k+1, ... up to the mj_step1 and plant kernel of the next tick's step. counters holds the next
-    row / pose row and the status (TICK, FINISHED, STOPPED). step_fns = (mj_step1, mj_step2) addresses,
-    mj_addr = (MjModel, MjData) addresses; the arrays are views of the same MjModel / MjData.
+    steps k+1, ... up to the mj_step1 and plant kernel of the next tick's step. `arrays` is the table of
+    `array_table` (ARRAYS): counters holds the next row / pose row and the status (TICK, FINISHED,
+    STOPPED). step_fns = (mj_step1, mj_step2) addresses, mj_addr = (MjModel, MjData) addresses; the
+    arrays qpos ... xquat are views of the same MjModel / MjData.
     """
+    step_fns = _i1(arrays, AR_STEP_FNS)
+    mj_addr = _i1(arrays, AR_MJ_ADDR)
+    ints = _i1(arrays, AR_INTS)
+    io = _f1(arrays, AR_IO)
+    qpos = _f1(arrays, AR_QPOS)
+    qvel = _f1(arrays, AR_QVEL)
+    ctrl = _f1(arrays, AR_CTRL)
+    qadr = _i1(arrays, AR_QADR)
+    vadr = _i1(arrays, AR_VADR)
+    cadr = _i1(arrays, AR_CADR)
+    tendon_damping = _f1(arrays, AR_TENDON_DAMPING)
+    wrap_prm = _f1(arrays, AR_WRAP_PRM)
+    rig_p = _f1(arrays, AR_RIG_P)
+    sa_p = _f1(arrays, AR_SA_P)
+    tire_p = _f1(arrays, AR_TIRE_P)
+    out = _f1(arrays, AR_OUT)
+    plant_cols = _i2(arrays, AR_PLANT_COLS)
+    sens_p = _f2(arrays, AR_SENS_P)
+    sens = _f2(arrays, AR_SENS)
+    hla_state = _f1(arrays, AR_HLA_STATE)
+    hla_p = _f1(arrays, AR_HLA_P)
+    hla_out = _f1(arrays, AR_HLA_OUT)
+    ema_states = _f2(arrays, AR_EMA_STATES)
+    stack_state = _f1(arrays, AR_STACK_STATE)
+    f_cmds = _f1(arrays, AR_F_CMDS)
+    p_ema = _f2(arrays, AR_P_EMA)
+    p_stack = _f1(arrays, AR_P_STACK)
+    brk_out = _f1(arrays, AR_BRK_OUT)
+    jam = _i1(arrays, AR_JAM)
+    jam_frozen = _f2(arrays, AR_JAM_FROZEN)
+    rows = _f2(arrays, AR_ROWS)
+    held_cols = _i1(arrays, AR_HELD_COLS)
+    held_vals = _f1(arrays, AR_HELD_VALS)
+    xpos = _f2(arrays, AR_XPOS)
+    xquat = _f2(arrays, AR_XQUAT)
+    body_ids = _i1(arrays, AR_BODY_IDS)
+    pos = _f3(arrays, AR_POS)
+    quat = _f3(arrays, AR_QUAT)
+    pose_t = _f1(arrays, AR_POSE_T)
+    counters = _i1(arrays, AR_COUNTERS)
     step1 = step_fns[0]
     step2 = step_fns[1]
     m_addr = mj_addr[0]

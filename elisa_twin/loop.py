@@ -400,16 +400,21 @@ class Twin:
         counters = np.zeros(C.CN_N, dtype=np.int64)
         step_fns = np.array(C.mj_step_addresses(), dtype=np.int64)
         mj_addr = np.array([m._address, d._address], dtype=np.int64)
-        kernel_args = (step_fns, mj_addr, ints, io, dt, d.qpos, d.qvel, d.ctrl, a.qpos_adr, a.dof_adr, a.ctrl_adr,
-                       m.tendon_damping, m.wrap_prm, rig_p, self.sa_p, self.tire_p, out, _PLANT_COLS, sens_p, sens, hla_state,
-                       hla_p, hla_out, ema_states, stack_state, f_cmds, p_ema, p_stack, brk_out, jam, jam_frozen,
-                       rows, held_cols, held_vals, d.xpos, d.xquat, body_ids, pos, quat, pose_t, counters)
+        arrays = dict(step_fns=step_fns, mj_addr=mj_addr, ints=ints, io=io, qpos=d.qpos, qvel=d.qvel, ctrl=d.ctrl,
+                      qadr=a.qpos_adr, vadr=a.dof_adr, cadr=a.ctrl_adr, tendon_damping=m.tendon_damping,
+                      wrap_prm=m.wrap_prm, rig_p=rig_p, sa_p=self.sa_p, tire_p=self.tire_p, out=out,
+                      plant_cols=_PLANT_COLS, sens_p=sens_p, sens=sens, hla_state=hla_state, hla_p=hla_p,
+                      hla_out=hla_out, ema_states=ema_states, stack_state=stack_state, f_cmds=f_cmds, p_ema=p_ema,
+                      p_stack=p_stack, brk_out=brk_out, jam=jam, jam_frozen=jam_frozen, rows=rows,
+                      held_cols=held_cols, held_vals=held_vals, xpos=d.xpos, xquat=d.xquat, body_ids=body_ids,
+                      pos=pos, quat=quat, pose_t=pose_t, counters=counters)
+        table = C.array_table(arrays)                  # `arrays` keeps them alive for the run
         c_w = self.rig.wheel.bearing_damping
         ctrl, i_brake = d.ctrl, int(a.ctrl_adr[P.A_BRAKE])
         pose_every = self.n_pose // self.n_rec
         motor_torque = 0.0
         gen_all = gen_index == list(range(len(GENERATOR_SIGNALS)))    # every generator signal, in order
-        k = C.run_block(True, 0, *kernel_args)
+        k = C.run_block(True, 0, dt, table)
         while True:
             row, prow, status = counters.tolist()
             if emit is not None:
@@ -463,7 +468,7 @@ class Twin:
                 vals += gen_vals if gen_all else [gen_vals[i] for i in gen_index]
             held_vals[:] = vals
             io[C.IO_STOP] = 1.0 if sc.end_when_done and (cmd.phase == DONE or seq.halted) else 0.0
-            k = C.run_block(False, k, *kernel_args)
+            k = C.run_block(False, k, dt, table)
         return k, row, prow
 
     # ------------------------------------------------------------------------------------------

@@ -225,23 +225,42 @@ def test_the_kernel_refuses_to_record_past_its_table(monkeypatch):
     """numba checks no bounds: a record row beyond the table is an IndexError, not a write past it."""
     import elisa_twin.compiled_loop as C
     captured = {}
-    original = C.run_block
+    original = C.array_table
 
-    def capture(begin, k, *args):
-        captured["k"], captured["args"] = k, args
-        return original(begin, k, *args)
-    monkeypatch.setattr(C, "run_block", capture)
+    def capture(arrays):
+        captured["arrays"] = arrays
+        captured["table"] = original(arrays)
+        return captured["table"]
+    monkeypatch.setattr(C, "array_table", capture)
     inputs = resolve_inputs("sine-5kN-2Hz")
-    Twin(inputs.rig, inputs.scenario).run(duration=0.005, progress=False)
-    args = captured["args"]
-    import inspect
-    names = list(inspect.signature(original.py_func).parameters)[2:]     # after begin, k
-    rows, counters = args[names.index("rows")], args[names.index("counters")]
+    twin = Twin(inputs.rig, inputs.scenario)           # alive: the table holds its MjData's addresses
+    twin.run(duration=0.005, progress=False)
+    arrays = captured["arrays"]
+    rows, counters = arrays["rows"], arrays["counters"]
     assert rows.ndim == 2 and counters.shape == (C.CN_N,)
     counters[C.CN_ROW] = rows.shape[0]
-    args[2][C.IN_N_STEPS] = 10 ** 6                  # go on past the run's end
+    arrays["ints"][C.IN_N_STEPS] = 10 ** 6             # go on past the run's end
     with pytest.raises(IndexError, match="recorded rows"):
-        original(False, 50, *args)
+        C.run_block(False, 50, twin.dt, captured["table"])
+
+
+def test_the_kernel_table_refuses_a_wrong_array():
+    """array_table: every array of ARRAYS, in order, C-contiguous, writeable, of its dtype and ndim."""
+    import numpy as np
+
+    import elisa_twin.compiled_loop as C
+    good = {name: np.zeros((2,) * ndim, dtype=dtype) for name, dtype, ndim in C.ARRAYS}
+    table = C.array_table(good)
+    assert table.shape == (len(C.ARRAYS), 4) and table[C.AR_POS, 1:].tolist() == [2, 2, 2]
+    assert table[C.AR_QPOS, 0] == good["qpos"].ctypes.data
+    for name, bad in (("qpos", np.zeros(4)[::2]), ("ints", np.zeros(2)), ("rows", np.zeros(2)),
+                      ("io", np.zeros(2).view())):
+        if name == "io":
+            bad.flags.writeable = False
+        with pytest.raises(ValueError, match=name):
+            C.array_table({**good, name: bad})
+    with pytest.raises(ValueError, match="in that order"):
+        C.array_table({k: good[k] for k in reversed(good)})
 
 
 def test_the_cli_runs_either_loop_to_the_same_bytes(tmp_path):
