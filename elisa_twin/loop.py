@@ -460,7 +460,7 @@ class Twin:
                 io[C.IO_BRAKE_CMD] = brake.cmd
             vals = self._tick_held_values(motor_torque)
             if n_hla:
-                vals += hla.signal_values()[4:]
+                vals += hla.tick_signal_values()         # the first four are the compiled steps'
             if n_brake:
                 vals.append(brake.clamp_cmd)
             if gen_index:

@@ -145,6 +145,7 @@ class ElectroHydraulicHla:
         self.p[:] = self.p0
         self._u_late = u_hold
         self._t = 0.0
+        self._f_z = 0.0                  # the RT computer's readings of the last period (none yet)
         self._x = x0
         self.position_only = False       # the emergency sequence: force control left (`leave_force_control`)
 
@@ -158,8 +159,10 @@ class ElectroHydraulicHla:
             self.p[H_PS] = faults.supply_pressure(t, self.p0[H_PS], self.p0[H_PR])
             if faults.active("bypass_clogged"):
                 self.p[OFF_BP + BP_AREA] = 0.0
+        p1 = self.p1_sensor.sample()                 # read every period: the compensation, the protections
+        p2 = self.p2_sensor.sample()
         u_pos = self.position_loop.step(-z_ref, x)
-        u_c = self.comp.step(x, self.p1_sensor.sample(), self.p2_sensor.sample(), self.u_valve) if self.comp.p.active else 0.0
+        u_c = self.comp.step(x, p1, p2, self.u_valve) if self.comp.active else 0.0
         if self.position_only:                       # emergency: the position loop alone has the valve
             self.u_force = u_pos - u_c
         else:
@@ -175,6 +178,8 @@ class ElectroHydraulicHla:
         self.u_valve = min(max(u, -1.0), 1.0)
         self._f_z = f_z
         self._x = x
+        self._p1 = p1
+        self._p2 = p2
 
     def rt_readings(self, meas) -> tuple[float, float, float, float, float]:
         """What the RT computer read this period (after `control`), for the protections: load cell [N],
@@ -183,7 +188,7 @@ class ElectroHydraulicHla:
         s = self.p1_sensor
         fs = s.p.full_scale
         p_s = min(max(round(float(self.p[H_PS]) / s.lsb) * s.lsb, -fs), fs)    # float: round() of a numpy scalar is slow
-        return self._f_z, self._x, s.sample(), self.p2_sensor.sample(), p_s
+        return self._f_z, self._x, self._p1, self._p2, p_s
 
     def leave_force_control(self) -> None:
         """Emergency (protections.py): from the next period the valve gets the position loop's output
@@ -203,9 +208,12 @@ class ElectroHydraulicHla:
 
     def signal_values(self) -> tuple[float, ...]:
         o = self.out
+        return (o[OUT_P1], o[OUT_P2], o[OUT_QBP], o[OUT_SPOOL]) + self.tick_signal_values()
+
+    def tick_signal_values(self) -> tuple[float, ...]:
+        """The values of SIGNALS from valve_cmd on: set by `control` at the tick, held until the next."""
         c = self.comp
-        return (o[OUT_P1], o[OUT_P2], o[OUT_QBP], o[OUT_SPOOL], self.u_valve, self.position_loop.u,
-                getattr(self, "_f_z", 0.0), self.u_force, c.u_velocity, c.u_pressure, c.velocity)
+        return (self.u_valve, self.position_loop.u, self._f_z, self.u_force, c.u_velocity, c.u_pressure, c.velocity)
 
 
 __all__ = ["ElectroHydraulicHla", "hla_params", "force_loop_gains", "compensation_params"]

@@ -57,6 +57,11 @@ import numpy as np
 
 from actuators.hydraulics.cylinder import chamber_volumes
 
+#: cylinder.chamber_volumes' own Python body, called on floats (the cylinder record as a tuple): the same
+#: float64 operations in the same order as the compiled kernel (no fastmath), without a numba call from
+#: Python once per period (its array argument unboxed, its tuple boxed: ~1 us)
+_chamber_volumes = chamber_volumes.py_func
+
 
 @dataclass(frozen=True)
 class CompensationParams:
@@ -88,6 +93,8 @@ class ActuatorCompensation:
         self._a = period / (p.velocity_filter + period) if p.velocity_filter > 0 else 1.0
         w = 2 * math.pi * p.pressure_feedback_highpass
         self._hp = (2.0 - w * period) / (2.0 + w * period)   # bilinear first-order high-pass pole
+        self.active = p.active
+        self._cylinder = tuple(p.cylinder.tolist())
         self.reset(0.0, 0.0)
 
     def reset(self, x: float, force_p: float) -> None:
@@ -110,7 +117,7 @@ class ActuatorCompensation:
         self.u_velocity = 0.0
         if p.velocity_gain > 0:
             v_c = self.velocity + p.acceleration_lead * self.acceleration
-            v1, v2 = chamber_volumes(x, p.cylinder)
+            v1, v2 = _chamber_volumes(x, self._cylinder)
             if u_last >= 0:
                 dp1, dp2 = p.supply_pressure - p1, p2 - p.return_pressure
             else:
