@@ -50,6 +50,7 @@ from actuators.hydraulics.orifice import Orifice
 from actuators.hydraulics.seal_friction import SealFriction
 from actuators.hydraulics.servovalve import Servovalve
 
+from ..control.clip import clip
 from ..control.compensation import ActuatorCompensation, CompensationParams
 from ..control.force_loop import ForceLoop, ForceLoopGains
 from ..control.position_loop import PositionLoop, PositionLoopGains
@@ -175,7 +176,7 @@ class ElectroHydraulicHla:
             u = faults.valve(u, self.state[S_SPOOL] / self.params.servovalve.spool_stroke)
         if self.injection is not None:
             u += self.injection(t)
-        self.u_valve = min(max(u, -1.0), 1.0)
+        self.u_valve = clip(u, -1.0, 1.0)
         self._f_z = f_z
         self._x = x
         self._p1 = p1
@@ -187,7 +188,7 @@ class ElectroHydraulicHla:
         supply transducer is of the chamber transducers' class; it reads the supply the faults leave)."""
         s = self.p1_sensor
         fs = s.p.full_scale
-        p_s = min(max(round(float(self.p[H_PS]) / s.lsb) * s.lsb, -fs), fs)    # float: round() of a numpy scalar is slow
+        p_s = clip(round(float(self.p[H_PS]) / s.lsb) * s.lsb, -fs, fs)    # float: round() of a numpy scalar is slow
         return self._f_z, self._x, self._p1, self._p2, p_s
 
     def leave_force_control(self) -> None:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 
+from ..control.clip import clip
 from ..params import Brake
 
 
@@ -31,7 +32,7 @@ class IdealBrake:
         self.torque = 0.0
 
     def control(self, t: float, brake_cmd: float, meas) -> None:
-        self.cmd = min(max(brake_cmd, 0.0), self.p.max_torque)
+        self.cmd = clip(brake_cmd, 0.0, self.p.max_torque)
 
     def step(self, dt: float, meas) -> float:
         self.torque = -self.cmd * math.tanh(meas.wheel_speed / self.p.speed_regularization)

@@ -22,6 +22,7 @@ receives a * brake_cmd.
 from __future__ import annotations
 
 from ..params import Antiskid as AntiskidParams
+from .clip import clip
 from ..test_article.surfaces import Surface, peak_slip
 
 
@@ -52,5 +53,5 @@ class Antiskid:
             self.integral = trial
         if slip > p.release_slip:
             a = 0.0
-        self.factor = min(max(a, 0.0), 1.0)
+        self.factor = clip(a, 0.0, 1.0)
         return self.factor * brake_cmd

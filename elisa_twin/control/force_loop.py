@@ -26,6 +26,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .clip import clip
+
 
 @dataclass(frozen=True)
 class ForceLoopGains:
@@ -82,12 +84,12 @@ class ForceLoop:
             f_ff = f_cmd + g.k_f_lead * self._d_set
         self._f_cmd_prev = f_cmd
         err = f_cmd - f_meas
-        self.gain = min(max(g.k_x * self._d_cmd, 0.0), g.rate_ff_max) + g.k_0
+        self.gain = clip(g.k_x * self._d_cmd, 0.0, g.rate_ff_max) + g.k_0
         trial = self.integral + g.k_i * err * T
         u = (trial + g.k_f * f_ff - g.k_p * f_meas - g.k_d * self._d_meas) * self.gain
         if (u > u_hi and err > 0) or (u < u_lo and err < 0):
             u = (self.integral + g.k_f * f_ff - g.k_p * f_meas - g.k_d * self._d_meas) * self.gain
         else:
             self.integral = trial
-        self.u = min(max(u, u_lo), u_hi)
+        self.u = clip(u, u_lo, u_hi)
         return self.u

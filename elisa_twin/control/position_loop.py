@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .clip import clip
+
 
 @dataclass(frozen=True)
 class PositionLoopGains:
@@ -38,10 +40,10 @@ class PositionLoop:
 
     def reset(self, u0: float = 0.0) -> None:
         self.state = u0
-        self.u = min(max(u0, -1.0), 1.0)
+        self.u = clip(u0, -1.0, 1.0)
 
     def step(self, x_set: float, x_meas: float) -> float:
         target = self.g.gain * (x_set - x_meas)
         self.state = target + (self.state - target) * self._decay
-        self.u = min(max(self.state, -1.0), 1.0)
+        self.u = clip(self.state, -1.0, 1.0)
         return self.u

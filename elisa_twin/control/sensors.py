@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
+from .clip import clip
+
 
 @dataclass(frozen=True)
 class SensorParams:
@@ -56,4 +58,4 @@ class Sensor:
     def sample(self) -> float:
         """A/D reading of the current sensor output."""
         fs = self.p.full_scale
-        return min(max(round(self.y / self.lsb) * self.lsb, -fs), fs)
+        return clip(round(self.y / self.lsb) * self.lsb, -fs, fs)

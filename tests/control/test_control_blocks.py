@@ -119,3 +119,14 @@ def test_feed_forward_lead_is_k_f_times_set_plus_tau_times_its_rate():
         u_plain = plain.step(f, f, -1.0, 1.0)
     assert u_plain == pytest.approx(6.2e-6 * f, rel=1e-12)
     assert u_lead == pytest.approx(6.2e-6 * (f + 0.014 * r), rel=1e-9)
+
+
+def test_clip_returns_what_min_max_returns_in_every_case():
+    """control/clip.py: the same object as min(max(x, lo), hi): ties, signed zeros, NaN anywhere, ints."""
+    from elisa_twin.control.clip import clip
+    nan = float("nan")
+    values = (-2.0, -1.0, -0.0, 0.0, 0.5, 1.0, 3.0, nan, math.inf, -math.inf, 0, 1, -1)
+    for lo, hi in ((-1.0, 1.0), (0.0, 1.0), (-0.0, 0.0), (0.0, -0.0), (-1, 1), (nan, 1.0), (-1.0, nan), (1.0, -1.0)):
+        for x in values:
+            want, got = min(max(x, lo), hi), clip(x, lo, hi)
+            assert got is want, (x, lo, hi)             # one of the three arguments, the same one
