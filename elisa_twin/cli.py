@@ -189,8 +189,20 @@ def _cmd_sweep(args) -> int:
     matplotlib.use("Agg")                      # sweep.png: no display needed
     from .sweep import sweep
     out = Path(args.out) if args.out else Path("runs") / Path(args.sweep).stem
-    with sigterm_unwinds():
-        info = sweep(args.sweep, out, workers=args.workers, cluster=args.cluster, progress=not args.quiet)
+    try:
+        with sigterm_unwinds():
+            info = sweep(args.sweep, out, workers=args.workers, cluster=args.cluster, progress=not args.quiet)
+    except (KeyboardInterrupt, Terminated) as exc:
+        # every case folder is written whole (outputs.write_outputs renames a finished one into place): the
+        # complete ones stay, and a rerun of the sweep skips them; the table is not written
+        kept = len(list((out / "cases").glob("*/summary.json"))) if (out / "cases").is_dir() else 0
+        what = "interrupted" if isinstance(exc, KeyboardInterrupt) else "terminated"
+        if not kept:
+            print(f"error: {what}; nothing was written", file=sys.stderr)
+        else:
+            print(f"error: {what}; {kept} complete case(s) kept in {out / 'cases'} (a rerun skips them), "
+                  "no sweep table written", file=sys.stderr)
+        return 130 if isinstance(exc, KeyboardInterrupt) else 143
     print(f"wrote {out}/sweep.parquet ({info['cases']} cases, {info['ran']} run now, "
           f"{len(info['failed'])} failed) in {info['wall_time_s']:.1f} s")
     return 1 if info["failed"] else 0

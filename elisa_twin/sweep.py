@@ -41,6 +41,7 @@ import json
 import math
 import multiprocessing
 import os
+import shutil
 import signal
 import sys
 import threading
@@ -377,17 +378,22 @@ def sweep(path: str | Path, out: Path, workers: int | None = None, cluster: str 
 
     if todo:
         crashed = []
-        with _executor(executor, workers, cluster) as ex:
-            pending = {ex.submit(run_case, scenario, cases[i], duration, str(out / "cases" / ids[i]), rerun): i
-                       for i in todo}
-            for fut in as_completed(pending):
-                i = pending[fut]
-                try:
-                    report(i, fut.result())
-                except BrokenProcessPool:
-                    crashed.append(i)
-                except Exception as exc:  # a worker lost on a cluster
-                    report(i, {"error": f"{type(exc).__name__}: {exc}"})
+        try:
+            with _executor(executor, workers, cluster) as ex:
+                pending = {ex.submit(run_case, scenario, cases[i], duration, str(out / "cases" / ids[i]), rerun): i
+                           for i in todo}
+                for fut in as_completed(pending):
+                    i = pending[fut]
+                    try:
+                        report(i, fut.result())
+                    except BrokenProcessPool:
+                        crashed.append(i)
+                    except Exception as exc:  # a worker lost on a cluster
+                        report(i, {"error": f"{type(exc).__name__}: {exc}"})
+        except BaseException:              # interrupted: a worker stopped while writing leaves its temporary folder
+            for partial in (out / "cases").glob(".*.partial-*"):
+                shutil.rmtree(partial, ignore_errors=True)
+            raise
         for i in crashed:                  # which case crashed the pool: rerun them one by one, alone
             with _executor(None, 1, None) as solo:
                 try:

@@ -191,14 +191,22 @@ def test_the_workers_of_a_killed_analysis_end_with_it(tmp_path):
 
 
 def test_sigterm_stops_the_sweep_and_its_workers_cleanly(busy_sweep, tmp_path):
+    """SIGTERM while both workers run a case: the workers end, exit 143, one line on stderr, no sweep table and
+    nothing half-written. A case that finished before the signal stays (its folder is renamed into place whole;
+    a rerun skips it), and the line says how many: whether one finishes first depends on the host's speed."""
     proc, out, children = busy_sweep
     proc.terminate()
     code = proc.wait(timeout=20)
     assert _gone_within(children, 5.0) == []
     assert code == 143
+    kept = sorted((out / "cases").iterdir())
+    assert sorted(p.name for p in out.iterdir()) == ["cases"]               # no sweep.parquet, no partial folder
+    assert all(c.is_dir() and (c / "summary.json").is_file() and (c / "signals.parquet").is_file() for c in kept)
     # one line, and no "leaked semaphore objects" warning of multiprocessing's resource tracker
-    assert (tmp_path / "stderr.txt").read_text().strip().splitlines() == ["error: terminated; nothing was written"]
-    assert sorted(p.name for p in out.iterdir()) == ["cases"] and not list((out / "cases").iterdir())
+    line = ("error: terminated; nothing was written" if not kept else
+            f"error: terminated; {len(kept)} complete case(s) kept in {out / 'cases'} (a rerun skips them), "
+            "no sweep table written")
+    assert (tmp_path / "stderr.txt").read_text().strip().splitlines() == [line]
 
 
 def test_the_portable_parent_watch_exits_once_the_parent_pid_changes(monkeypatch):
