@@ -233,8 +233,9 @@ def r4_runs_template(deceleration: str) -> list[tuple[str, str, str, str]]:
 
 
 def rows_r4_runs(doc: dict, command: str) -> list[Row]:
-    """One row per envelope run (envelope_runs.py): the point, inside or outside the envelope, reproduced
-    or not (-3 dB in every tested frequency window while braking from 60 m/s); pass = it agrees."""
+    """One row per envelope run (envelope_runs.py): the point, inside or outside the envelope it was judged
+    against (the document's capability_demand), reproduced or not (-3 dB in every tested frequency window
+    while decelerating from 60 m/s, braking or quasi-steady); pass = it agrees, untested = informational."""
     from .report import FAIL, PASS
     rows = []
     kind = doc.get("capability_demand", "envelope")
