@@ -14,6 +14,10 @@ Figures (us per 0.1 ms base step, real-time factor = simulated / wall time):
                           E-brake and of the hydraulics), compiled inner loop
     first step            Twin build + its first base step in this process (numba kernels loaded from
                           the cache, or compiled when the cache is cold)
+    compiled steps        of the full baseline's compiled run, the wall time inside compiled_loop.run_block
+                          per base step, and the rest (the Python controller tick and its glue) per 1 ms
+                          tick; `compiled_steps_realtime_factor` is the real-time factor the run would
+                          have with a tick that cost nothing: the ceiling of compiling the tick too
 With --repeat N every timed run is repeated and the fastest kept.
 
 --sweep, sweep scaling: the same N cases (default 8 whole landings, platform guide friction 150, 151, ... N
@@ -48,7 +52,8 @@ def _first_step(inputs) -> float:
 
 
 def _timed(scenario: str, duration: float | None, sets: dict | None, inner_loop: str, repeat: int):
-    """(result, bare mj_step seconds per step next to it) of the fastest of `repeat` runs."""
+    """(result, bare mj_step seconds per step next to it, seconds inside the compiled steps or None) of the
+    fastest of `repeat` runs."""
     inputs = resolve_inputs(scenario, sets)
     twin, _, _ = simulate(inputs, duration=0.05, progress=False, inner_loop=inner_loop)   # warm-up
     best = None
@@ -58,7 +63,7 @@ def _timed(scenario: str, duration: float | None, sets: dict | None, inner_loop:
         bare = (before + bare_mj_step_cost(twin, inputs, 20_000)) / 2
         assert twin.last_inner_loop == inner_loop
         if best is None or result.wall_time < best[0].wall_time:
-            best = (result, bare)
+            best = (result, bare, twin.last_compiled_steps_wall)
     return best
 
 
@@ -87,14 +92,19 @@ def benchmark(scenario: str = "landing-dry-55", duration: float | None = None, r
         "sim_time_s": round(result.sim_time, 4),
         "base_step_s": inputs.rig.simulation.timestep,
         "first_step_s": round(first_step, 3),
-        "bare_mj_step_us_per_step": round(min(bare for _, bare in runs.values()) * 1e6, 2),
+        "bare_mj_step_us_per_step": round(min(bare for _, bare, _ in runs.values()) * 1e6, 2),
     }
-    for name, (r, bare) in runs.items():
+    for name, (r, bare, _) in runs.items():
         per_step = r.wall_time / r.steps
         figures[f"{name}_us_per_step"] = round(per_step * 1e6, 2)
         figures[f"{name}_realtime_factor"] = round(r.sim_time / r.wall_time, 3)
         figures[f"{name}_step_cost_ratio"] = round(per_step / bare, 2)
     figures["compiled_speedup_over_python"] = round(runs["python"][0].wall_time / result.wall_time, 2)
+    in_steps = runs["compiled"][2]
+    ticks = -(-result.steps // round(inputs.rig.simulation.controller_period / inputs.rig.simulation.timestep))
+    figures["compiled_steps_us_per_step"] = round(in_steps / result.steps * 1e6, 2)
+    figures["compiled_tick_us_per_tick"] = round((result.wall_time - in_steps) / ticks * 1e6, 1)
+    figures["compiled_steps_realtime_factor"] = round(result.sim_time / in_steps, 3)
     # the names of the previous bench output: the shipped configuration
     figures["realtime_factor"] = figures["compiled_realtime_factor"]
     figures["twin_us_per_step"] = figures["compiled_us_per_step"]

@@ -185,6 +185,7 @@ class Twin:
         self.rig, self.scenario = rig, scenario
         self.inner_loop = inner_loop
         self.last_inner_loop: str | None = None     # which loop the last run used
+        self.last_compiled_steps_wall: float | None = None  # s of the last run inside compiled_loop.run_block
         self.model = build_model(rig)
         self.data = mujoco.MjData(self.model)
         self.adapter = RigAdapter.resolve(self.model)
@@ -414,7 +415,10 @@ class Twin:
         pose_every = self.n_pose // self.n_rec
         motor_torque = 0.0
         gen_all = gen_index == list(range(len(GENERATOR_SIGNALS)))    # every generator signal, in order
+        clock = time.perf_counter
+        t_block = clock()
         k = C.run_block(True, 0, dt, table)
+        in_blocks = clock() - t_block                   # wall time of the compiled steps (bench.py)
         while True:
             row, prow, status = counters.tolist()
             if emit is not None:
@@ -468,7 +472,10 @@ class Twin:
                 vals += gen_vals if gen_all else [gen_vals[i] for i in gen_index]
             held_vals[:] = vals
             io[C.IO_STOP] = 1.0 if sc.end_when_done and (cmd.phase == DONE or seq.halted) else 0.0
+            t_block = clock()
             k = C.run_block(False, k, dt, table)
+            in_blocks += clock() - t_block
+        self.last_compiled_steps_wall = in_blocks
         return k, row, prow
 
     # ------------------------------------------------------------------------------------------
@@ -559,6 +566,7 @@ class Twin:
         k = 0
         compiled = self.uses_compiled_loop()
         self.last_inner_loop = "compiled" if compiled else "python"
+        self.last_compiled_steps_wall = None
         if compiled:
             k, row, prow = self._run_compiled(
                 n_steps, meas, out, rig_p, rows, pos, quat, pose_t, body_ids, c_hla, c_brake, c_gen,

@@ -179,6 +179,10 @@ def test_bench_reports_every_variant_and_writes_its_json(tmp_path, capsys):
         for what in ("us_per_step", "realtime_factor", "step_cost_ratio"):
             assert figures[f"{name}_{what}"] > 0, (name, what)
     assert figures["bare_mj_step_us_per_step"] > 0 and figures["first_step_s"] > 0
+    # the compiled run's split: its steps take part of its wall time, the tick the rest
+    assert 0 < figures["compiled_steps_us_per_step"] < figures["compiled_us_per_step"]
+    assert figures["compiled_tick_us_per_tick"] > 0
+    assert figures["compiled_steps_realtime_factor"] > figures["compiled_realtime_factor"]
     assert main(["bench", "--duration", "0.02", "--repeat", "0"]) == 2
     assert main(["bench", "--duration", "0.02", "--out", str(tmp_path / "no" / "bench.json")]) == 2
 
