@@ -301,7 +301,7 @@ def closed_loop(rig: str | Path = "baseline", *, set: dict | None = None, amplit
     from .analysis.closed_loop import DEFAULT_MEAN, SineTest, analyze_closed_loop, closed_loop_figure, default_freqs
     r = _analysis_rig(rig, set, fixture)
     mean = (0.0 if fixture == "locked" else DEFAULT_MEAN) if mean is None else float(mean)
-    test = SineTest(settle_periods=1, periods=2) if quick else SineTest()
+    test = SineTest.quick() if quick else SineTest()
     doc = analyze_closed_loop(r, out, amplitudes, mean, default_freqs() if freqs is None else np.asarray(freqs, float),
                               test, workers, progress)
     return Analysis("closed-loop", doc, Path(out), lambda: closed_loop_figure(doc["cases"], doc["amplitudes"], mean))

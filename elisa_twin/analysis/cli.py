@@ -185,7 +185,7 @@ def main_analyze(argv: list[str]) -> int:
         amps = parse_amplitudes(a.amplitudes)
         mean = _force(a.mean or (0.0 if a.fixture == "locked" else DEFAULT_MEAN), "--mean")
         freqs = _freqs(a.freqs)
-        test = SineTest(settle_periods=1, periods=2) if a.quick else SineTest()
+        test = SineTest.quick() if a.quick else SineTest()
         rig = _rig(a)
         doc = analyze_closed_loop(rig, Path(a.out), amps, mean, freqs if freqs else default_freqs(), test,
                                   _workers(a.workers))

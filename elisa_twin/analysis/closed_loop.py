@@ -59,12 +59,24 @@ def default_freqs(f_lo: float = 0.2, f_hi: float = 30.0, per_decade: int = 7) ->
 
 @dataclass(frozen=True)
 class SineTest:
-    """Settling `settle_periods` periods, at least `settle_min` and at most `settle_max` seconds (the
-    closed loop settles in ~2 s; at 0.2 Hz two periods would be 10 s), then `periods` analysed periods."""
+    """Settling `settle_periods` periods, at least `settle_min` and at most `settle_max` seconds (at 0.2 Hz
+    two periods would be 10 s), then `periods` analysed periods.
+
+    settle_min is set by a convergence measurement on the loaded leg at +-5 kN (mean 30 kN), where the
+    valve saturates a few % of each period between 5 and 7 Hz and the response takes ~1 s to become
+    periodic: against 2 s of settling and 24 analysed periods, 0.3 s / 3 periods read 5.5 Hz at +0.20 dB
+    (converged +1.33 dB) and 6.5 Hz at -2.24 dB (-3.23 dB); 1 s / 3 periods read +1.41 and -3.25 dB, and
+    within 0.05 dB at 2 and 11 Hz (tests/analysis/test_analysis_closed_loop.py checks 5.5 Hz)."""
     settle_periods: int = 2
-    settle_min: float = 0.3         # s
+    settle_min: float = 1.0         # s
     settle_max: float = 2.5         # s
     periods: int = 3                # analysed whole periods
+
+    @classmethod
+    def quick(cls) -> "SineTest":
+        """--quick: 1 settling period (at least 0.3 s) + 2 analysed periods, a rough look (not converged
+        where the valve saturates, see above)."""
+        return cls(settle_periods=1, settle_min=0.3, periods=2)
 
     def plan(self, f: float) -> tuple[float, int]:
         """(settling time [s], analysed periods)."""

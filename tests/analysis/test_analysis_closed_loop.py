@@ -35,10 +35,23 @@ def test_summary_per_amplitude():
 
 def test_sine_test_plan():
     t = CL.SineTest()
-    assert t.plan(10.0) == (0.3, 3)                    # 2 periods are 0.2 s: the 0.3 s minimum
+    assert t.plan(10.0) == (1.0, 3)                    # 2 periods are 0.2 s: the 1 s minimum
     assert t.plan(1.0) == (2.0, 3)
     assert t.plan(0.2) == (2.5, 3)                     # capped: the loop has settled long before 2 periods
     assert t.duration(1.0) == pytest.approx(5.0)
+    assert CL.SineTest.quick().plan(10.0) == (0.3, 2)
+
+
+def test_default_sine_test_is_converged_where_the_valve_saturates(rig):
+    """+-5 kN on the loaded leg at 5.5 Hz, where the valve saturates ~7 % of each period and the response
+    takes ~1 s to become periodic: the default settling and window read the first harmonic within
+    0.15 dB / 2 deg of 2 s of settling and 24 analysed periods (measured +1.41 / +1.33 dB; the former
+    0.3 s minimum read +0.20 dB)."""
+    got = CL.run_case(rig, 30e3, 5e3, 5.5, CL.SineTest())
+    ref = CL.run_case(rig, 30e3, 5e3, 5.5, CL.SineTest(settle_min=2.0, periods=24))
+    assert ref["valve_saturated_fraction"] > 0.02        # the case this is about
+    assert got["gain_db"] == pytest.approx(ref["gain_db"], abs=0.15)
+    assert got["phase_deg"] == pytest.approx(ref["phase_deg"], abs=2.0)
 
 
 def test_low_frequency_gain_is_unity(rig):
