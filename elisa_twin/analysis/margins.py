@@ -59,6 +59,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import UserError
 from ..loop import Twin
 from ..params import Rig
 from ..scenario import Scenario
@@ -125,7 +126,12 @@ class Excitation:
     and in the closed loop (there the injection is scaled by |1 + L| so the valve sees it): the twin
     is nonlinear (seal and strut friction, flow law), so its FRD is a describing function at this
     level, and the two estimates of L agree only at equal valve amplitudes. 1 % gives ~450 N of load
-    -cell force at 1 Hz: above the friction break-away of the HLA seals, far from any flow limit."""
+    -cell force at 1 Hz, far from any flow limit; on the loaded leg the piston then moves ~0.5 mm
+    (~3 mm/s, below the seals' 10 mm/s Stribeck velocity, against their 400 N Coulomb / 600 N break-away
+    force), so the seal friction's describing function is part of what 1 % measures: measured on the
+    leg at 30 kN, PM 65.8 / 73.4 / 76.9 / 79.9 / 81.4 deg and GM 38.3 / 39.2 / 39.7 / 40.1 / 40.5 dB at
+    1 / 1.5 / 2 / 3 / 4 % (5 % saturates the valve at the platform mode, ~6.7 Hz). 1 % stays the default:
+    the smallest margin, the stability statement on the safe side (`reproduce` reports the series)."""
     amplitude: float = 0.01
     f_lo: float = 0.4           # Hz
     f_hi: float = 150.0         # Hz: above the oil-column resonance and the phase crossover
@@ -183,7 +189,8 @@ def _tone_worker(rig: Rig, force: float, closed: bool, tones: list, exc: Excitat
         Y = first_harmonic(t, s["load_cell_meas"], f, t0, t1)
         E = first_harmonic(t, s["force_loop_cmd"], f, t0, t1) * np.exp(-2j * np.pi * f * T * n_d)
         if np.max(np.abs(s["valve_cmd"])) >= 1.0:
-            raise RuntimeError(f"the valve command saturated at {f:g} Hz: lower the excitation")
+            raise UserError(f"the valve command saturated at {f:g} Hz with a valve amplitude of {exc.amplitude:g}: "
+                            "lower the excitation", key="--amplitude")
         op = {k: float(s[k][0]) for k in ("p1", "p2", "valve_cmd", "load_cell_meas", "tire_force", "shock_stroke")}
         # W: what enters the plant eq. (1) sees, its delayed output plus the injection (electrohydraulic_hla)
         W = D if not closed else E + D
@@ -386,7 +393,6 @@ def analyze_margins(rig: Rig, out_dir, force: float = DEFAULT_FORCE, exc: Excita
     if not (math.isfinite(force) and (force > 0 or locked)):
         raise UserError(f"must be a positive force in N on the loaded leg, got {force!r}", key="--force")
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     meas = plant_frf(rig, force, exc, workers=workers)
     if meas.contact_lost and not locked:           # on the locked fixture the wheel is clear of the drum
         raise UserError(f"the wheel lost contact with the drum at {force:g} N during the measurement", key="--force")
@@ -417,6 +423,7 @@ def analyze_margins(rig: Rig, out_dir, force: float = DEFAULT_FORCE, exc: Excita
                       "with the loop closed, sized (|1 + L|, then one correction) so the valve amplitude "
                       "matches the open-loop one",
             **compare_near_crossover(mc.freqs, L[sel], mc.H)}
+    out.mkdir(parents=True, exist_ok=True)            # after the measurement: a refused one writes nothing
     with open(out / "open_loop.csv", "w") as fh:
         fh.write("freq_hz,mag_db,phase_deg\n")
         for f, mg, ph in zip(meas.freqs, 20 * np.log10(np.abs(L)), _phase_deg(L)):

@@ -113,6 +113,25 @@ def rows_r1(doc: dict, command: str, *, quick: bool = False, rig: str | None = N
     return rows
 
 
+#: valve amplitudes of R1's amplitude series on the leg (full mode; the 1 % margins are R1's own rows)
+R1_AMPLITUDES = (0.02, 0.03, 0.04)
+R1_AMPLITUDE_WHAT = "margins against the valve amplitude (30 kN load cell, free fixture)"
+R1_AMPLITUDE_TEMPLATE = [("R1", R1_AMPLITUDE_WHAT, "82.7 deg (Fig. 10, the paper's Simulink model)", "informational")]
+
+
+def rows_r1_amplitudes(docs: list[dict], command: str) -> list[Row]:
+    """The leg's margins at R1_AMPLITUDES beside the 1 % ones (docs: margins.json of each, 1 % first): the
+    describing function of the HLA seals' Coulomb friction (400 N, break-away 600 N), which sticks under
+    the small amplitudes, so the phase margin rises with the amplitude toward its friction-free value."""
+    text = "; ".join(f"{d['operating_point']['excitation']['valve_amplitude'] * 100:g} %: "
+                     f"{_fmt(d.get('gain_margin_db'), '.1f', 'dB')} / {_fmt(d.get('phase_margin_deg'), '.1f', 'deg')}"
+                     f" at {_fmt(d.get('gain_crossover_hz'), '.2f', 'Hz')}" for d in docs)
+    return [info_row("R1", R1_AMPLITUDE_WHAT, R1_AMPLITUDE_TEMPLATE[0][2],
+                     text + " (GM / PM at the gain crossover; the seals' friction sticks under the small "
+                     "amplitudes: the PM rises toward its friction-free value; 5 % saturates the valve at the "
+                     "platform mode)", command)]
+
+
 # ---- R2 ----------------------------------------------------------------------------------------------
 
 def _amp(doc: dict, amplitude: float) -> dict | None:

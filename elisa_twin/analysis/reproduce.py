@@ -5,7 +5,8 @@
 Runs, in-process through the API (api.py, the same functions as the `analyze` and `run` commands):
 
 - R1 `analyze margins` on the leg (30 kN, 1 % valve) and on the locked fixture (0 kN; the closed-loop
-  injection check in full mode only);
+  injection check in full mode only); in full mode the leg's margins at 2, 3 and 4 % valve too
+  (informational: the seal friction's describing function);
 - R2 `analyze closed-loop` on the leg (mean 30 kN) and on the locked fixture (mean 0 kN): ±5-50 kN over
   0.2-30 Hz (quick: ±5 and ±50 kN at 10 frequencies, 1 settling + 2 analysed periods);
   the locked-fixture rows run the rig `paper-eq1` when the rig is `baseline` (LOCKED_RIG: eq. (1) alone,
@@ -237,6 +238,10 @@ class _Reproduction:
         return (f"elisa-twin analyze margins{self.fixture_rig_opt(fixture)}{opts}{' --no-check' if self.quick else ''} "
                 f"--out {self.d(sub)}")
 
+    def cmd_margins_amplitudes(self) -> str:
+        return "; ".join(f"elisa-twin analyze margins{self.fixture_rig_opt('free')} --amplitude {a:g} --no-check "
+                         f"--out {self.d(f'margins-{a * 100:g}pct')}" for a in P.R1_AMPLITUDES)
+
     def cl_args(self, fixture: str):
         amps = QUICK_AMPLITUDES if self.quick else FULL_AMPLITUDES
         mean = 0.0 if fixture == "locked" else LEG_MEAN
@@ -328,6 +333,15 @@ class _Reproduction:
         self.figure(key, a.plot())
         self.rows += P.rows_r1(a.doc, self.cmd_margins(fixture), quick=self.quick, rig=rig)
         return a.doc
+
+    def r1_amplitudes(self) -> None:
+        """The leg's margins at P.R1_AMPLITUDES (no closed-loop check), beside the 1 % ones of `r1`."""
+        from .. import api
+        docs = [self.docs["margins"]]
+        for amp in P.R1_AMPLITUDES:
+            docs.append(api.margins(self.fixture_rig("free"), amplitude=amp, check=False, out=self.out / f"margins-{amp * 100:g}pct",
+                                    workers=self.workers).doc)
+        self.rows += P.rows_r1_amplitudes(docs, self.cmd_margins_amplitudes())
 
     def r2(self, fixture: str):
         from .. import api
@@ -441,6 +455,11 @@ class _Reproduction:
                 label = P.r1_label(fixture, self.fixture_rig(fixture))
                 self.docs[key] = self.step(f"R1 analyze margins ({label})", lambda fx=fixture: self.r1(fx),
                                            P.r1_template(label), self.cmd_margins(fixture))
+            cmd = self.cmd_margins_amplitudes()
+            if self.quick:
+                self.skip("R1 analyze margins (valve amplitudes)", P.R1_AMPLITUDE_TEMPLATE, cmd)
+            elif self.docs.get("margins") is not None:
+                self.step("R1 analyze margins (valve amplitudes)", self.r1_amplitudes, P.R1_AMPLITUDE_TEMPLATE, cmd)
             for fixture, key in (("free", "closed-loop"), ("locked", "closed-loop-locked")):
                 label = P.r2_label(fixture, 0.0 if fixture == "locked" else LEG_MEAN, self.fixture_rig(fixture))
                 self.docs[key] = self.step(f"R2 analyze closed-loop ({label})", lambda fx=fixture: self.r2(fx),

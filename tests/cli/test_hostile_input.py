@@ -637,3 +637,14 @@ def test_iri_with_a_segment_too_small_for_the_profile(capfd):
         before = tree(folder)
         rc, _, err = cli(["runway", "iri", str(csv), "--segment", "1e-6"], capfd)
         refused_cleanly(rc, err, folder, before)
+
+
+def test_margins_with_an_excitation_that_saturates_the_valve(capfd):
+    """--amplitude 0.05 on the loaded leg saturates the valve at the platform mode (~6.7 Hz): one line
+    naming the option, exit code 2, no output folder."""
+    with sandbox() as folder:
+        before = tree(folder)
+        rc, _, err = cli(["analyze", "margins", "--amplitude", "0.05", "--no-check", "--workers", "1",
+                          "--out", str(folder / "m")], capfd)
+        refused_cleanly(rc, err, folder, before)
+        assert "--amplitude" in err and "saturated" in err
