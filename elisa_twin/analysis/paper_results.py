@@ -214,6 +214,44 @@ def rows_r2(doc: dict, command: str, *, quick: bool = False, rig: str | None = N
     return rows
 
 
+# ---- R2 across the mean load (issue 11 item 2: the loop good across the landing's loads) -------------
+
+#: speeds [m/s] whose load-cell mean the loop is shown at, beside R2's 30 kN: at rest and at 60 m/s (lift)
+LOAD_SPEEDS = (0.0, 60.0)
+LOAD_AMPLITUDES = (5e3, 10e3)       # N, the small-signal amplitudes tested at each mean
+LOAD_WHAT = "the loop across the mean load (free fixture; ±5 / ±10 kN bandwidth and peak, 1 % valve margins)"
+LOAD_TEMPLATE = [("R2", LOAD_WHAT, "good across 5-45 kN (issue 11)", "informational")]
+
+
+def run_load_cell_mean(rig, speed: float) -> float:
+    """The load-cell mean [N] an aircraft-model run has at `speed` [m/s]: the static MLG strut force of eq. 2
+    at that speed (lift unloads it) less the platform weight that `weight_compensation` takes off the
+    command (loop.py)."""
+    from ..command.aircraft import load_aircraft
+    from ..command.generator import ForceCommandGenerator
+    gen = ForceCommandGenerator(load_aircraft(), rig)
+    return gen.static_leg_loads(float(speed)).f_mlg - rig.platform.mass * rig.simulation.gravity
+
+
+def rows_loop_means(items: list[tuple[float, float | None, dict, dict]], command: str) -> list[Row]:
+    """One informational row: per (mean [N], speed [m/s] it is the run's load at or None, closed_loop.json,
+    margins.json) the ±5 / ±10 kN bandwidths and peaks and the margins."""
+    parts = []
+    for mean, speed, cl, mg in sorted(items, key=lambda it: it[0]):
+        f_top = max(c["freq_hz"] for c in cl["cases"])
+        amps = []
+        for a in LOAD_AMPLITUDES:
+            s = _amp(cl, a)
+            if s is not None:
+                amps.append(f"±{a / 1e3:g} kN {_bandwidth_text(s, f_top)}, peak {s['peak_gain_db']:+.1f} dB at "
+                            f"{s['peak_freq_hz']:.2f} Hz" + (" (contact lost)" if s.get("contact_lost") else ""))
+        where = ("R2's mean" if speed is None else "the irregular run's load cell at rest" if speed == 0
+                 else f"the irregular run's load cell at {speed:g} m/s")
+        parts.append(f"{mean / 1e3:.1f} kN ({where}): " + "; ".join(amps) +
+                     f"; GM {_fmt(mg.get('gain_margin_db'), '.1f', 'dB')}, PM {_fmt(mg.get('phase_margin_deg'), '.1f', 'deg')}")
+    return [info_row("R2", LOAD_WHAT, LOAD_TEMPLATE[0][2], " | ".join(parts), command)]
+
+
 # ---- R3 ----------------------------------------------------------------------------------------------
 
 R3_TEMPLATE = [("R3", "leg first resonance (linearised, 22 m/s, 6 mm)", "≈ 2.25 Hz (§3.1)", R3_FREQ.text)]

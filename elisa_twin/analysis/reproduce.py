@@ -6,7 +6,8 @@ Runs, in-process through the API (api.py, the same functions as the `analyze` an
 
 - R1 `analyze margins` on the leg (30 kN, 1 % valve) and on the locked fixture (0 kN; the closed-loop
   injection check in full mode only); in full mode the leg's margins at 2, 3 and 4 % valve too
-  (informational: the seal friction's describing function);
+  (informational: the seal friction's describing function), and the loop across the mean load: ±5 / ±10
+  kN closed-loop tests and margins at the irregular run's load-cell mean at rest and at 60 m/s;
 - R2 `analyze closed-loop` on the leg (mean 30 kN) and on the locked fixture (mean 0 kN): ±5-50 kN over
   0.2-30 Hz (quick: ±5 and ±50 kN at 10 frequencies, 1 settling + 2 analysed periods);
   the locked-fixture rows run the rig `paper-eq1` when the rig is `baseline` (LOCKED_RIG: eq. (1) alone,
@@ -353,6 +354,31 @@ class _Reproduction:
         self.rows += P.rows_r2(a.doc, self.cmd_closed_loop(fixture), quick=self.quick, rig=self.fixture_rig(fixture))
         return a.doc
 
+    def load_means(self) -> list[tuple[float, float]]:
+        """(mean [N], speed [m/s]) of the loop-across-the-mean rows: the run's load cell at P.LOAD_SPEEDS."""
+        return [(float(round(P.run_load_cell_mean(self.rig, v), -2)), v) for v in P.LOAD_SPEEDS]
+
+    def r2_means(self) -> None:
+        """The leg's ±5 / ±10 kN closed-loop tests and 1 % margins at the runs' load-cell means, beside R2's."""
+        from .. import api
+        items = [(LEG_MEAN, None, self.docs["closed-loop"], self.docs["margins"])]
+        for mean, speed in self.load_means():
+            tag = f"{mean / 1e3:g}kN"
+            cl = api.closed_loop(self.fixture_rig("free"), amplitudes=P.LOAD_AMPLITUDES, mean=mean,
+                                 out=self.out / f"closed-loop-{tag}", workers=self.workers).doc
+            mg = api.margins(self.fixture_rig("free"), force=mean, check=False, out=self.out / f"margins-{tag}",
+                             workers=self.workers).doc
+            items.append((mean, speed, cl, mg))
+        self.rows += P.rows_loop_means(items, self.cmd_loop_means())
+
+    def cmd_loop_means(self) -> str:
+        rig = self.fixture_rig_opt("free")
+        amps = ",".join(f"{a / 1e3:g}" for a in P.LOAD_AMPLITUDES) + "kN"
+        return "; ".join(f"elisa-twin analyze closed-loop{rig} --amplitudes {amps} --mean {m / 1e3:g}kN "
+                         f"--out {self.d(f'closed-loop-{m / 1e3:g}kN')}; elisa-twin analyze margins{rig} --force "
+                         f"{m / 1e3:g}kN --no-check --out {self.d(f'margins-{m / 1e3:g}kN')}"
+                         for m, _ in self.load_means())
+
     def r3(self):
         from .. import api
         kw = {"n_points": QUICK_GEAR_POINTS} if self.quick else {}
@@ -464,6 +490,11 @@ class _Reproduction:
                 label = P.r2_label(fixture, 0.0 if fixture == "locked" else LEG_MEAN, self.fixture_rig(fixture))
                 self.docs[key] = self.step(f"R2 analyze closed-loop ({label})", lambda fx=fixture: self.r2(fx),
                                            P.r2_template(label), self.cmd_closed_loop(fixture))
+            cmd = self.cmd_loop_means()
+            if self.quick:
+                self.skip("R2 the loop across the mean load", P.LOAD_TEMPLATE, cmd)
+            elif self.docs.get("closed-loop") is not None and self.docs.get("margins") is not None:
+                self.step("R2 the loop across the mean load", self.r2_means, P.LOAD_TEMPLATE, cmd)
             self.docs["gear-response"] = self.step("R3 analyze gear-response", self.r3, P.R3_TEMPLATE, self.cmd_gear())
             cl = self.docs.get("closed-loop")
             if cl is not None:

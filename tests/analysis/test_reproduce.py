@@ -76,6 +76,24 @@ def test_r2_rows_from_a_closed_loop_document():
     assert "+4.6 dB" in rows[0].why and rows[0].why.startswith("a resonant peak")
 
 
+def test_informational_r1_r2_rows_state_every_operating_point():
+    """The amplitude series of R1 and the loop across the mean load: one informational row each, every
+    amplitude / mean in its text, sorted by mean, the contact loss marked."""
+    mg = [{"operating_point": {"excitation": {"valve_amplitude": a}}, "gain_margin_db": 38.0 + a * 50,
+           "phase_margin_deg": 65.0 + a * 400, "gain_crossover_hz": 0.7} for a in (0.01, 0.02, 0.03)]
+    (row,) = P.rows_r1_amplitudes(mg, "cmd")
+    assert row.tolerance == "informational" and row.status == "pass"
+    assert "1 %: 38.5 dB / 69.0 deg" in row.twin and "3 %: 39.5 dB / 77.0 deg" in row.twin
+    items = [(30e3, None, _closed_loop_doc(6.8, 0.5), mg[0]), (11.4e3, 60.0, _closed_loop_doc(None, None), mg[1]),
+             (22.5e3, 0.0, _closed_loop_doc(7.8, 0.4), mg[2])]
+    (row,) = P.rows_loop_means(items, "cmd")
+    assert row.tolerance == "informational"
+    parts = row.twin.split(" | ")
+    assert [p.split(" kN")[0] for p in parts] == ["11.4", "22.5", "30.0"]
+    assert "60 m/s" in parts[0] and "at rest" in parts[1] and "R2's mean" in parts[2]
+    assert "> 30 Hz" in parts[0] and "±5 kN 7.80 Hz" in parts[1]
+
+
 def test_r4_rows_judge_the_shortest_pitches():
     f = [0.5 + 0.1 * k for k in range(56)]                    # 0.5-6.0 Hz
     doc = {"frequency_hz": f, "speed_mps": 60.0, "x0_max_up_to_6hz_m": 0.006, "capability_zero_above_hz": 6.0,
