@@ -127,9 +127,7 @@ def rows_r1_amplitudes(docs: list[dict], command: str) -> list[Row]:
                      f"{_fmt(d.get('gain_margin_db'), '.1f', 'dB')} / {_fmt(d.get('phase_margin_deg'), '.1f', 'deg')}"
                      f" at {_fmt(d.get('gain_crossover_hz'), '.2f', 'Hz')}" for d in docs)
     return [info_row("R1", R1_AMPLITUDE_WHAT, R1_AMPLITUDE_TEMPLATE[0][2],
-                     text + " (GM / PM at the gain crossover; the seals' friction sticks under the small "
-                     "amplitudes: the PM rises toward its friction-free value; 5 % saturates the valve at the "
-                     "platform mode)", command)]
+                     text + " (GM / PM at the gain crossover frequency)", command)]
 
 
 # ---- R2 ----------------------------------------------------------------------------------------------
