@@ -61,7 +61,7 @@ class Evaluator:
 
     @property
     def n_residuals(self) -> int:
-        return sum(n_residuals(t, self.spec.frf) for t in self.spec.targets)
+        return sum(n_residuals(t, self.spec.data) for t in self.spec.targets)
 
     # ---- evaluation
     def batch(self, Z, stage: str) -> list[dict]:
@@ -78,7 +78,7 @@ class Evaluator:
                 todo[k] = z
         for k, z in todo.items():
             x = [p.from_unit(v) for p, v in zip(self.spec.parameters, z)]
-            futures[k] = (x, self.executor.submit(evaluate, self.spec.targets, self.spec.rig_ref, self.spec.frf,
+            futures[k] = (x, self.executor.submit(evaluate, self.spec.targets, self.spec.rig_ref, self.spec.data,
                                                   self.spec.sets(x)))
         for k, (x, fut) in futures.items():
             res = fut.result()

@@ -8,7 +8,8 @@
 - `differential_evolution`: scipy.optimize.differential_evolution on the cost 0.5 sum r^2, population
   ceil(population / n) x n, each generation one parallel batch (updating="deferred"), seeded, no polish.
 - `nsga2`: pymoo's NSGA-II on one objective per target (its rms residual): the trade-off between
-  targets, a Pareto set.
+  targets, a Pareto set. Its first population is pymoo's random one; with `warm_start`, the start point,
+  the lowest-cost points of earlier calibration folders mapped into this box, then a Latin hypercube.
 
 Each returns a dict for result.json; the budget (`method.max_evaluations`) ends any of them early.
 """
@@ -93,11 +94,47 @@ def differential_evolution(ev: Evaluator, spec, population: int, seed: int) -> d
     return info
 
 
+def warm_points(spec, folders, count: int) -> np.ndarray:
+    """The `count` lowest-cost successful evaluations of earlier calibration folders (their own targets'
+    cost), as points of this spec's unit box: a key they did not free takes this spec's start, a value
+    outside this spec's bounds is clipped to them. Duplicates dropped."""
+    import json
+    recs = []
+    for folder in folders:
+        for line in (spec.path.parent / folder / "evaluations.jsonl").read_text().splitlines():
+            try:
+                rec = json.loads(line)
+            except ValueError:
+                continue
+            if rec.get("error") is None:
+                recs.append(rec)
+    recs.sort(key=lambda r: sum(float(np.sum(np.square(v))) for v in r["residuals"].values()))
+    out, seen = [], set()
+    for r in recs:
+        z = np.clip([p.to_unit(min(max(r["x"].get(p.key, p.start), p.lo), p.hi)) for p in spec.parameters], 0.0, 1.0)
+        key = tuple(np.round(z, 9))
+        if key not in seen:
+            seen.add(key)
+            out.append(z)
+        if len(out) == count:
+            break
+    return np.array(out).reshape(len(out), len(spec.parameters))
+
+
 def nsga2(ev: Evaluator, spec, population: int, seed: int) -> dict:
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import Problem
+    from pymoo.operators.sampling.lhs import LHS
     from pymoo.optimize import minimize
     n, m = len(spec.parameters), len(spec.targets)
+    warm = warm_points(spec, spec.method.warm_start, population - 1)
+    sampling = None
+    if spec.method.warm_start:
+        sampling = np.vstack([start_point(spec)[None, :], warm])
+        if len(sampling) < population:                  # the rest: a Latin hypercube of this seed
+            rest = LHS().do(Problem(n_var=n, xl=0.0, xu=1.0), population - len(sampling),
+                            random_state=np.random.default_rng(seed)).get("X")
+            sampling = np.vstack([sampling, rest])
 
     class Calibration(Problem):
         def __init__(self):
@@ -107,9 +144,11 @@ def nsga2(ev: Evaluator, spec, population: int, seed: int) -> dict:
             out["F"] = np.array([ev.target_rms(r) for r in ev.batch(list(X), "nsga2")])
 
     generations = max(ev.budget // population, 1)
-    info = {"method": "nsga2", "population": population, "generations": generations, "seed": seed}
+    info = {"method": "nsga2", "population": population, "generations": generations, "seed": seed,
+            "warm_start_points": len(warm)}
     try:
-        minimize(Calibration(), NSGA2(pop_size=population), ("n_gen", generations), seed=seed, verbose=False)
+        algorithm = NSGA2(pop_size=population) if sampling is None else NSGA2(pop_size=population, sampling=sampling)
+        minimize(Calibration(), algorithm, ("n_gen", generations), seed=seed, verbose=False)
         info.update(converged=False, message=f"{generations} generations")
     except BudgetExhausted:
         info.update(converged=False, message="the evaluation budget ran out")

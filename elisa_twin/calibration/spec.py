@@ -35,10 +35,22 @@
     bandwidth_hz = 1.0
     tolerance_hz = 0.2
     side = "below"                         # an upper limit; optional peak_max_db with peak_tolerance_db
+    [[targets]]
+    name = "R3"                            # the virtual gear's first resonance (linearised, lift on)
+    kind = "resonance"
+    frequency_hz = 2.25
+    tolerance_hz = 0.05                    # speed (22 m/s), x0 (6 mm), mass_factor (1) optional
+    [[targets]]
+    name = "rig-run-12"                    # a measured run: command (and drum speed) in, load cell out
+    kind = "timeseries"
+    file = "run12.csv"                     # columns time_s, force_cmd_n, load_cell_n [, drum_speed_mps]
+    scenario = "sine-5kN-2Hz"              # the set-up (descent, loading); its command replaced by the file's
+    tolerance_n = 200.0                    # start (s) optional: rows before it are not compared
     [method]
     name = "least_squares"                 # least_squares | differential_evolution | nsga2 | morris (screening only)
     max_evaluations = 60
     seed = 1
+    warm_start = ["earlier-run"]           # nsga2: the first population from these folders' best points
     [screening]                            # optional: a Morris screening (SALib) before the search
     trajectories = 6
 
@@ -62,6 +74,8 @@ from ..schema import Model, first_error
 from ..units import to_si
 
 FRF_COLUMNS = ("freq_hz", "gain_db", "phase_deg", "amplitude_n", "mean_n")
+TIMESERIES_COLUMNS = ("time_s", "force_cmd_n", "load_cell_n")
+TIMESERIES_OPTIONAL = ("drum_speed_mps",)
 
 
 class FreeKey(Model):
@@ -136,7 +150,35 @@ class TrackingTarget(Model):
     sets: dict[str, Any] = {}
 
 
-Target = Annotated[Union[FrfTarget, SummaryTarget, MarginsTarget, BandwidthTarget, TrackingTarget],
+class ResonanceTarget(Model):
+    """R3: the leg's first resonance of the linearised aircraft-on-gears model (command/gear_response.py,
+    the mode that dominates the main-leg force, c_eq at amplitude x0), at `speed` with the lift on."""
+    name: str
+    kind: Literal["resonance"]
+    frequency_hz: float = Field(gt=0)
+    tolerance_hz: float = Field(gt=0)
+    speed: float = Field(default=22.0, gt=0)                # m/s
+    x0: float = Field(default=0.006, gt=0)                  # m, the irregularity's amplitude (equivalent damping)
+    mass_factor: float = Field(default=1.0, gt=0)           # the aircraft's mass x this (R7's +15 %)
+
+
+class TimeSeriesTarget(Model):
+    """A measured run: the force command (and optionally the drum tip speed) in, the load cell out. The twin
+    runs `scenario`'s set-up (descent, touchdown, its protections) stepped tick by tick (Twin.step) with
+    the scenario's force command, and its drum speed set where the file has one, replaced by the file's
+    (linear interpolation at each tick; the first value before the first row). One residual per row from
+    `start` on: (load cell twin - measured) / tolerance_n."""
+    name: str
+    kind: Literal["timeseries"]
+    file: str                                               # columns time_s, force_cmd_n, load_cell_n [, drum_speed_mps]
+    scenario: str
+    tolerance_n: float = Field(gt=0)
+    start: float | None = Field(default=None, ge=0)         # s, default the file's first time
+    sets: dict[str, Any] = {}
+
+
+Target = Annotated[Union[FrfTarget, SummaryTarget, MarginsTarget, BandwidthTarget, TrackingTarget, ResonanceTarget,
+                         TimeSeriesTarget],
                    Field(discriminator="kind")]
 
 
@@ -146,6 +188,7 @@ class Method(Model):
     seed: int = 1
     diff_step: float = Field(default=0.01, gt=0, lt=0.5)   # least_squares: forward step, fraction of the range
     population: int = Field(default=12, ge=4)               # differential_evolution / nsga2 population
+    warm_start: list[str] = []                              # nsga2: earlier calibration folders (spec-relative)
 
 
 class Screening(Model):
@@ -185,11 +228,12 @@ class Parameter:
 
 
 class Spec:
-    """A loaded, checked spec: `parameters` (free keys in order), `targets` (with their data), `method`."""
+    """A loaded, checked spec: `parameters` (free keys in order), `targets`, `data` (their files), `method`."""
 
     def __init__(self, path: Path, doc: SpecDoc, rig_ref: str, rig: Rig, parameters: list[Parameter],
-                 frf: dict[str, np.ndarray]):
-        self.path, self.doc, self.rig_ref, self.rig, self.parameters, self.frf = path, doc, rig_ref, rig, parameters, frf
+                 data: dict[str, np.ndarray]):
+        self.path, self.doc, self.rig_ref, self.rig, self.parameters = path, doc, rig_ref, rig, parameters
+        self.data = data                       # the frf and timeseries targets' files, by target name
         self.name = path.stem
         self.targets = doc.targets
         self.method = doc.method
@@ -213,28 +257,50 @@ def _quantity(value, unit: str, file: str, key: str) -> float:
     return x
 
 
-def read_frf_csv(path: Path, spec_file: str, key: str) -> np.ndarray:
-    """The measured points as a float array (rows, FRF_COLUMNS)."""
+def _read_csv(path: Path, spec_file: str, key: str, columns: tuple, optional: tuple = ()) -> tuple[np.ndarray, list]:
+    """The rows of a CSV file as floats (columns, then the optional ones present), and those present."""
     if not path.is_file():
         raise UserError(f"no such file: {path}", file=spec_file, key=key)
     with path.open(newline="") as fh:
         reader = csv.DictReader(fh)
-        missing = [c for c in FRF_COLUMNS if c not in (reader.fieldnames or [])]
+        fields = reader.fieldnames or []
+        missing = [c for c in columns if c not in fields]
         if missing:
-            raise UserError(f"missing column(s) {', '.join(missing)} (needs {', '.join(FRF_COLUMNS)})", file=str(path))
+            raise UserError(f"missing column(s) {', '.join(missing)} (needs {', '.join(columns)})", file=str(path))
+        present = [c for c in optional if c in fields]
         rows = []
         for line, row in enumerate(reader, start=2):
             try:
-                vals = [float(row[c]) for c in FRF_COLUMNS]
+                vals = [float(row[c]) for c in (*columns, *present)]
             except (TypeError, ValueError):
-                raise UserError(f"line {line}: not a number in {', '.join(FRF_COLUMNS)}", file=str(path)) from None
-            if not all(math.isfinite(v) for v in vals) or vals[0] <= 0 or vals[3] <= 0:
-                raise UserError(f"line {line}: freq_hz and amplitude_n must be > 0 and all values finite",
-                                file=str(path))
+                raise UserError(f"line {line}: not a number in {', '.join((*columns, *present))}", file=str(path)) from None
+            if not all(math.isfinite(v) for v in vals):
+                raise UserError(f"line {line}: all values must be finite", file=str(path))
             rows.append(vals)
     if not rows:
         raise UserError("no data rows", file=str(path))
-    return np.asarray(rows, dtype=np.float64)
+    return np.asarray(rows, dtype=np.float64), present
+
+
+def read_frf_csv(path: Path, spec_file: str, key: str) -> np.ndarray:
+    """The measured points as a float array (rows, FRF_COLUMNS)."""
+    data, _ = _read_csv(path, spec_file, key, FRF_COLUMNS)
+    bad = np.flatnonzero((data[:, 0] <= 0) | (data[:, 3] <= 0))
+    if bad.size:
+        raise UserError(f"line {bad[0] + 2}: freq_hz and amplitude_n must be > 0", file=str(path))
+    return data
+
+
+def read_timeseries_csv(path: Path, spec_file: str, key: str) -> np.ndarray:
+    """A measured run as a float array (rows; time_s, force_cmd_n, load_cell_n and drum_speed_mps, NaN
+    where the file has no drum speed column)."""
+    data, present = _read_csv(path, spec_file, key, TIMESERIES_COLUMNS, TIMESERIES_OPTIONAL)
+    if not present:
+        data = np.column_stack([data, np.full(len(data), np.nan)])
+    t = data[:, 0]
+    if len(t) < 2 or t[0] < 0 or not np.all(np.diff(t) > 0):
+        raise UserError("time_s must start at >= 0 and increase, with two rows or more", file=str(path))
+    return data
 
 
 def load_spec(path: str | Path) -> Spec:
@@ -279,7 +345,7 @@ def load_spec(path: str | Path) -> Spec:
             if not (math.isfinite(factor) and factor > 0):
                 raise UserError(f"the factor must be > 0, got {factor!r}", file=file, key=f"{where}.also.{other}")
         params.append(Parameter(key, lo, hi, start, fk.scale, unit, fk.reason, fk.also))
-    frf = {}
+    data = {}
     for i, t in enumerate(doc.targets):
         if t.kind == "margins" and t.gain_margin_db is None and t.phase_margin_deg is None:
             raise UserError("give gain_margin_db, phase_margin_deg or both", file=file, key=f"targets.{i}")
@@ -288,20 +354,29 @@ def load_spec(path: str | Path) -> Spec:
         if t.kind == "bandwidth" and not all(b > a > 0 for a, b in zip(t.freqs, t.freqs[1:])):
             raise UserError("must be positive and increasing", file=file, key=f"targets.{i}.freqs")
         if t.kind == "frf":
-            frf[t.name] = read_frf_csv(path.parent / t.file, file, f"targets.{i}.file")
-    spec = Spec(path, doc, rig_ref, rig, params, frf)
-    spec.sha256 = fingerprint(doc, rig, frf)
+            data[t.name] = read_frf_csv(path.parent / t.file, file, f"targets.{i}.file")
+        if t.kind == "timeseries":
+            data[t.name] = read_timeseries_csv(path.parent / t.file, file, f"targets.{i}.file")
+            if t.start is not None and t.start > data[t.name][-1, 0]:
+                raise UserError("after the file's last time", file=file, key=f"targets.{i}.start")
+    for j, folder in enumerate(doc.method.warm_start):
+        if not (path.parent / folder / "evaluations.jsonl").is_file():
+            raise UserError(f"no evaluations.jsonl in {path.parent / folder}", file=file, key=f"method.warm_start.{j}")
+        if doc.method.name != "nsga2":
+            raise UserError("only nsga2 takes a warm start", file=file, key="method.warm_start")
+    spec = Spec(path, doc, rig_ref, rig, params, data)
+    spec.sha256 = fingerprint(doc, rig, data)
     return spec
 
 
-def fingerprint(doc: SpecDoc, rig: Rig, frf: dict[str, np.ndarray]) -> str:
+def fingerprint(doc: SpecDoc, rig: Rig, data: dict[str, np.ndarray]) -> str:
     """What an evaluation depends on: the rig's resolved parameters, the free keys (bounds, scales, ties)
     and the targets with their data; not the search method, seed or budget (a resumed run may change them)."""
     import hashlib
     import json
     payload = {"rig": rig.model_dump(mode="json"), "free": {k: v.model_dump(mode="json") for k, v in doc.free.items()},
                "targets": [t.model_dump(mode="json") for t in doc.targets],
-               "frf": {k: v.tolist() for k, v in sorted(frf.items())}}
+               "frf": {k: v.tolist() for k, v in sorted(data.items())}}    # "frf": the name older folders hash
     return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()
 
 

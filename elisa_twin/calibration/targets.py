@@ -11,8 +11,12 @@
   value (side "below": an upper limit), and optionally the largest gain above `peak_max_db`.
 - `tracking`: one run of a scenario, the load cell's gain over the command in a drum-speed window (R6,
   analysis/tracking.py) against `gain_db`, and optionally its lag above `lag_max_deg`.
+- `resonance`: the virtual gear's first resonance (R3, command/gear_response.first_resonance).
+- `timeseries`: a measured run replayed on the stepped twin (Twin.step with the file's force command and
+  drum speed as inputs), one residual per row: (load cell twin - measured) / tolerance_n.
 
-`evaluate(spec_doc, rig_ref, frf, sets)` runs in a worker process (plain, picklable arguments) and never
+Scenario runs are shared within one evaluation: targets on the same scenario, sets and duration (R6's two
+speed windows) take one run. `evaluate(targets, rig_ref, data, sets)` runs in a worker process (plain, picklable arguments) and never
 raises for a bad point: a point the twin cannot simulate comes back with its error, and the search
 treats it as infeasible (a large cost).
 """
@@ -44,6 +48,22 @@ def _target_rig(target, rig_ref: str, sets: dict):
     return load_rig(rig_ref, rig_sets)
 
 
+class Runs:
+    """The scenario runs of one evaluation, by (scenario, sets, duration): each simulated once."""
+
+    def __init__(self, rig_ref: str, sets: dict):
+        self.rig_ref, self.sets, self.done = rig_ref, sets, {}
+
+    def get(self, target):
+        from ..run import resolve_inputs, simulate
+        key = (target.scenario, repr(sorted(target.sets.items())), target.duration)
+        if key not in self.done:
+            inputs = resolve_inputs(target.scenario, {"scenario.rig": self.rig_ref, **target.sets, **self.sets})
+            _, result, summary = simulate(inputs, duration=target.duration, progress=False)
+            self.done[key] = (result, summary)
+        return self.done[key]
+
+
 def frf_residuals(target, data: np.ndarray, rig_ref: str, sets: dict) -> tuple[list[float], dict]:
     from ..analysis.closed_loop import run_case
     rig = _target_rig(target, rig_ref, sets)
@@ -61,10 +81,8 @@ def frf_residuals(target, data: np.ndarray, rig_ref: str, sets: dict) -> tuple[l
     return res, {"points": points, "caveats": caveats}
 
 
-def summary_residuals(target, rig_ref: str, sets: dict) -> tuple[list[float], dict]:
-    from ..run import resolve_inputs, simulate
-    all_sets = {"scenario.rig": rig_ref, **target.sets, **sets}
-    _, _, summary = simulate(resolve_inputs(target.scenario, all_sets), duration=target.duration, progress=False)
+def summary_residuals(target, runs: Runs) -> tuple[list[float], dict]:
+    _, summary = runs.get(target)
     if target.figure not in summary or not isinstance(summary[target.figure], (int, float)):
         raise UserError(f"the summary of {target.scenario} has no figure {target.figure!r}", key="figure")
     v = float(summary[target.figure])
@@ -120,11 +138,9 @@ def bandwidth_residuals(target, rig_ref: str, sets: dict) -> tuple[list[float], 
                  "distortion_max": worst, "caveats": caveats}
 
 
-def tracking_residuals(target, rig_ref: str, sets: dict) -> tuple[list[float], dict]:
+def tracking_residuals(target, runs: Runs) -> tuple[list[float], dict]:
     from ..analysis.tracking import force_tracking_gain
-    from ..run import resolve_inputs, simulate
-    _, result, summary = simulate(resolve_inputs(target.scenario, {"scenario.rig": rig_ref, **target.sets, **sets}),
-                                  duration=target.duration, progress=False)
+    result, summary = runs.get(target)
     g = force_tracking_gain(result.signals, *target.speeds)
     if g.samples == 0 or not math.isfinite(g.gain_db):
         raise UserError(f"the run never reaches drum tip speeds {target.speeds[0]:g}-{target.speeds[1]:g} m/s "
@@ -136,18 +152,70 @@ def tracking_residuals(target, rig_ref: str, sets: dict) -> tuple[list[float], d
                  "caveats": ["contact_lost"] if "contact_lost" in summary else []}
 
 
-RESIDUALS = {"summary": summary_residuals, "margins": margins_residuals, "bandwidth": bandwidth_residuals,
-             "tracking": tracking_residuals}
+def resonance_residuals(target, rig_ref: str, sets: dict) -> tuple[list[float], dict]:
+    from ..command.aircraft import load_aircraft, with_mass_factor
+    from ..command.gear_response import first_resonance
+    from ..params import load_rig
+    aircraft = with_mass_factor(load_aircraft(), target.mass_factor)
+    r = first_resonance(aircraft, load_rig(rig_ref, sets), speed=target.speed, x0=target.x0)
+    return [(r.frequency_hz - target.frequency_hz) / target.tolerance_hz], {
+        "frequency_hz": r.frequency_hz, "damping_ratio": r.damping_ratio, "caveats": []}
 
 
-def evaluate(targets, rig_ref: str, frf: dict, sets: dict) -> dict:
+def replay(target, data: np.ndarray, rig_ref: str, sets: dict):
+    """The twin stepped through a measured run: the file's force command (and drum tip speed, where given)
+    as the inputs at each tick; returns the run's RunResult up to the file's last time."""
+    from ..run import build_twin, resolve_inputs
+    twin = build_twin(resolve_inputs(target.scenario, {"scenario.rig": rig_ref, **target.sets, **sets}))
+    t_file, t_end = data[:, 0], float(data[-1, 0])
+    has_drum = not np.isnan(data[0, 3])
+    twin.reset(duration=t_end)
+    tick = twin.n_ctrl * twin.dt
+    for _ in range(int(math.floor(t_end / tick + 1e-9)) + 1):
+        t = twin.time
+        twin.set_input("force_cmd", float(np.interp(t, t_file, data[:, 1])))
+        if has_drum:
+            twin.set_input("drum_speed_set", float(np.interp(t, t_file, data[:, 3])))
+        try:
+            twin.step(1)
+        except RuntimeError:                    # the run reached the reset's duration (or the scenario's end)
+            break
+    return twin.result()
+
+
+def timeseries_residuals(target, data: np.ndarray, rig_ref: str, sets: dict) -> tuple[list[float], dict]:
+    result = replay(target, data, rig_ref, sets)
+    t, f = result.signals["time"], result.signals["load_cell_force"]
+    start = data[0, 0] if target.start is None else target.start
+    rows = data[data[:, 0] >= start - 1e-12]
+    if t.size == 0 or rows[-1, 0] > t[-1] + 1e-9:
+        raise UserError(f"the twin's run of {target.scenario} ended at {t[-1] if t.size else 0.0:g} s, before the "
+                        f"file's last time {rows[-1, 0]:g} s", key="scenario")
+    err = np.interp(rows[:, 0], t, f) - rows[:, 2]
+    from ..outputs import contact_lost
+    caveats = (["contact_lost"] if contact_lost(result.signals) else []) + \
+        (["protection tripped"] if any(k.startswith("trip_") for k in result.events) else [])
+    return list(err / target.tolerance_n), {"rms_error_n": float(np.sqrt(np.mean(err ** 2))),
+                                           "max_error_n": float(np.max(np.abs(err))), "rows": int(len(rows)),
+                                           "caveats": caveats}
+
+
+RESIDUALS = {"margins": margins_residuals, "bandwidth": bandwidth_residuals, "resonance": resonance_residuals}
+RUN_RESIDUALS = {"summary": summary_residuals, "tracking": tracking_residuals}
+DATA_RESIDUALS = {"frf": frf_residuals, "timeseries": timeseries_residuals}
+
+
+def evaluate(targets, rig_ref: str, data: dict, sets: dict) -> dict:
     """{"residuals": {name: [..]}, "details": {name: {...}}, "error": str | None, "wall_s": float}."""
     t0 = time.perf_counter()
     residuals, details = {}, {}
+    runs = Runs(rig_ref, sets)
     try:
         for t in targets:
-            if t.kind == "frf":
-                r, d = frf_residuals(t, frf[t.name], rig_ref, sets)
+            if t.kind in DATA_RESIDUALS:
+                r, d = DATA_RESIDUALS[t.kind](t, data[t.name], rig_ref, sets)
+            elif t.kind in RUN_RESIDUALS:
+                r, d = RUN_RESIDUALS[t.kind](t, runs)
             else:
                 r, d = RESIDUALS[t.kind](t, rig_ref, sets)
             residuals[t.name], details[t.name] = [float(v) for v in r], d
@@ -159,13 +227,16 @@ def evaluate(targets, rig_ref: str, frf: dict, sets: dict) -> dict:
     except Exception as exc:  # noqa: BLE001 - one bad point must not stop the search
         error = f"{type(exc).__name__}: {exc} | {traceback.format_exc(limit=3)}"
     if error is not None:
-        residuals = {t.name: [FAILED_RESIDUAL] * n_residuals(t, frf) for t in targets}
+        residuals = {t.name: [FAILED_RESIDUAL] * n_residuals(t, data) for t in targets}
     return {"residuals": residuals, "details": details, "error": error, "wall_s": time.perf_counter() - t0}
 
 
-def n_residuals(target, frf: dict) -> int:
+def n_residuals(target, data: dict) -> int:
     if target.kind == "frf":
-        return 2 * len(frf[target.name])
+        return 2 * len(data[target.name])
+    if target.kind == "timeseries":
+        start = data[target.name][0, 0] if target.start is None else target.start
+        return int(np.sum(data[target.name][:, 0] >= start - 1e-12))
     if target.kind == "margins":
         return (target.gain_margin_db is not None) + (target.phase_margin_deg is not None)
     if target.kind == "bandwidth":

@@ -56,3 +56,15 @@ def test_calibrate_frf_recovers_the_true_values(tmp_path, capsys):
         assert result["best"][key] == pytest.approx(true, rel=0.02), key
     assert (tmp_path / "calibration" / "calibrated.toml").is_file()
     assert "platform.mass: calibrated" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_calibrate_timeseries_recovers_the_true_values(tmp_path, capsys):
+    """K_I and the platform mass from a synthetic sine run (command in, load cell out, 20 N noise) made with
+    known values, from a start 19 % / 8 % off: recovered within 2 % (measured: 0.02 % / 0.07 %, 40
+    evaluations, 28 s on 2 cores)."""
+    example = _load("calibrate_timeseries")
+    result = example.main(["--out", str(tmp_path), "--budget", "40", "--workers", "2"])
+    for key, true in example.TRUTH.items():
+        assert result["best"][key] == pytest.approx(true, rel=0.02), key
+    assert "force_loop.k_i: calibrated" in capsys.readouterr().out

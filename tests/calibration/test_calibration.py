@@ -189,7 +189,7 @@ def test_frf_target_runs_the_twin(tmp_path):
         'kind = "frf"\nfile = "m.csv"\ngain_tolerance_db = 0.1\nphase_tolerance_deg = 1.0', 1)
     (tmp_path / "s.toml").write_text(spec_text)
     spec = load_spec(tmp_path / "s.toml")
-    res = evaluate(spec.targets[:1], spec.rig_ref, spec.frf, {})
+    res = evaluate(spec.targets[:1], spec.rig_ref, spec.data, {})
     assert res["error"] is None
     assert np.max(np.abs(res["residuals"]["a"])) < 1e-9
     assert res["details"]["a"]["points"][0]["contact_lost"] is False
@@ -259,12 +259,71 @@ def test_tracking_target_reads_r6_from_a_run():
     simulation): the target's gain and lag residuals are analysis/tracking's figures on the same run."""
     from elisa_twin.analysis.tracking import force_tracking_gain
     from elisa_twin.calibration.spec import TrackingTarget
-    from elisa_twin.calibration.targets import tracking_residuals
+    from elisa_twin.calibration.targets import Runs, tracking_residuals
     from elisa_twin.run import resolve_inputs, simulate
     t = TrackingTarget(name="r6", kind="tracking", scenario="sine-5kN-2Hz", speeds=(0.0, 1.0), duration=2.0,
                        gain_db=0.0, gain_tolerance_db=1.0, lag_max_deg=0.0, lag_tolerance_deg=5.0)
-    res, d = tracking_residuals(t, "baseline", {})
+    runs = Runs("baseline", {})
+    res, d = tracking_residuals(t, runs)
+    assert tracking_residuals(t.model_copy(update={"name": "again"}), runs)[0] == res and len(runs.done) == 1   # one run
     _, result, _ = simulate(resolve_inputs("sine-5kN-2Hz"), duration=2.0, progress=False)
     g = force_tracking_gain(result.signals, 0.0, 1.0)
     assert d["gain_db"] == pytest.approx(g.gain_db, abs=1e-12) and res[0] == pytest.approx(g.gain_db)
     assert res[1] == pytest.approx(max(g.phase_lag_deg, 0.0) / 5.0)
+
+
+def test_resonance_target_is_r3s_figure():
+    """R3's target: the gear-response analysis' first resonance, residual in tolerances. The +15 % aircraft's is
+    higher (measured 2.259 -> 2.298 Hz): the heavier load compresses the gas spring, whose stiffness
+    n p A^2 / V grows faster than the mass."""
+    from elisa_twin.calibration.spec import ResonanceTarget
+    from elisa_twin.calibration.targets import resonance_residuals
+    from elisa_twin.command.gear_response import first_resonance
+    from elisa_twin.params import load_rig
+    t = ResonanceTarget(name="r3", kind="resonance", frequency_hz=2.25, tolerance_hz=0.05)
+    res, d = resonance_residuals(t, "baseline", {})
+    f = first_resonance(None, load_rig("baseline")).frequency_hz
+    assert d["frequency_hz"] == pytest.approx(f, rel=1e-12) and res[0] == pytest.approx((f - 2.25) / 0.05)
+    heavy, _ = resonance_residuals(t.model_copy(update={"mass_factor": 1.15}), "baseline", {})
+    assert 0.5 < heavy[0] - res[0] < 1.5                      # +0.025..0.075 Hz
+
+
+def _measured_run(path, sets=None):
+    """A 2.5 s sine-5kN-2Hz record of the twin (paper-eq1), every 5 ms, as a timeseries file."""
+    import elisa_twin as et
+    r = et.run("sine-5kN-2Hz", rig="paper-eq1", set=sets or {}, duration=2.5, progress=False)
+    t, f, lc = (r.signals[n].to_numpy()[::5] for n in ("time", "force_cmd", "load_cell_force"))
+    path.write_text("time_s,force_cmd_n,load_cell_n\n" + "".join(f"{float(a)!r},{float(b)!r},{float(c)!r}\n" for a, b, c in zip(t, f, lc)))
+
+
+def test_timeseries_target_replays_a_measured_run(tmp_path):
+    """The twin stepped with a record's own command reproduces its load cell (within the linear interpolation
+    of the 5 ms command: measured 0.4 N rms), and a K_I 23 % off misses it by far more than the tolerance."""
+    from elisa_twin.calibration.spec import TimeSeriesTarget
+    from elisa_twin.calibration.targets import timeseries_residuals
+    from elisa_twin.calibration.spec import read_timeseries_csv
+    _measured_run(tmp_path / "m.csv")
+    data = read_timeseries_csv(tmp_path / "m.csv", "spec.toml", "targets.0.file")
+    t = TimeSeriesTarget(name="ts", kind="timeseries", file="m.csv", scenario="sine-5kN-2Hz", tolerance_n=50.0,
+                         start=1.0)
+    res, d = timeseries_residuals(t, data, "paper-eq1", {})
+    assert d["rows"] == len(res) == 301 and d["rms_error_n"] < 5.0 and d["caveats"] == []
+    off, d_off = timeseries_residuals(t, data, "paper-eq1", {"force_loop.k_i": 8e-5})
+    assert d_off["rms_error_n"] > 200.0                                # measured 3.6 kN: the K_I is seen
+
+
+@pytest.mark.parametrize("text, reason", [
+    ("time_s,force_cmd_n\n0,1\n", "missing column(s) load_cell_n"),
+    ("time_s,force_cmd_n,load_cell_n\n0,1,2\n0,1,2\n", "time_s must start at >= 0 and increase"),
+    ("time_s,force_cmd_n,load_cell_n\n0,1,x\n", "line 2: not a number"),
+])
+def test_a_bad_timeseries_file_is_one_line(tmp_path, capsys, text, reason):
+    (tmp_path / "m.csv").write_text(text)
+    spec = write_spec(tmp_path).read_text().replace(
+        'kind = "summary"\nscenario = "landing-dry-55"\nfigure = "stopping_distance_m"\nvalue = 346.0\ntolerance = 1.0',
+        'kind = "timeseries"\nfile = "m.csv"\nscenario = "sine-5kN-2Hz"\ntolerance_n = 50.0', 1)
+    (tmp_path / "f.toml").write_text(spec)
+    assert main(["calibrate", str(tmp_path / "f.toml"), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "m.csv" in err and reason in err
+    assert not (tmp_path / "out").exists()
