@@ -51,6 +51,15 @@ R1_PM = Tolerance.around(82.7, 5.0, "deg")
 R2_BW_5KN = Tolerance.around(8.9, 0.9, "Hz")
 R2_BW_50KN = Tolerance.below(1.0, "Hz")
 R2_PEAK = Tolerance.below(1.0, "dB")
+#: the set-up R1 and R2 are judged on, and why; the other set-ups' rows are shown beside it, not judged
+R12_FIXTURE = "spring"
+R12_SETUP_WHY = (
+    "R1/R2 are judged on the spring fixture (mean 0 kN, a plate on the leg's own stiffness, the leg parked): "
+    "the paper's Figs. 10-11 are at a mean of 0 kN, which the loaded leg cannot give (the tire only pushes), and "
+    "Fig. 11's fall of the bandwidth with the amplitude (8.9 Hz at ±5 kN, < 1 Hz above 40 kN) is the valve's "
+    "flow limit on a compliant load (F f ≈ v_max k / 2π), which a blocked load never reaches (the locked "
+    "fixture keeps ±50 kN at 2.7-4.4 Hz on both rigs) and the spring does (0.96 Hz). The leg's and the locked "
+    "fixture's figures are shown beside, informational (docs/fixtures.md).")
 # R3 -------------------------------------------------------------------------------------------------
 R3_FREQ = Tolerance.around(2.25, 0.05, "Hz")
 # R4 -------------------------------------------------------------------------------------------------
@@ -71,6 +80,20 @@ R6_WINDOWS = (                                    # (lo, hi) m/s, gain tolerance
 )
 # R7 -------------------------------------------------------------------------------------------------
 R7_MASS_FACTORS = (1.15, 1.30)
+
+
+def beside(rows: list[Row], fixture: str) -> list[Row]:
+    """An R1/R2 set-up that is not R12_FIXTURE: its check rows become informational (figures kept, the
+    tolerance's verdict said in the twin column), so they are read beside the judged set-up's."""
+    out = []
+    for r in rows:
+        if r.tolerance == "informational":
+            out.append(r)
+            continue
+        verdict = "within" if r.status == "pass" else "outside"
+        out.append(info_row(r.id, r.what, r.paper, f"{r.twin} ({verdict} {r.tolerance}; {fixture} set-up, not judged)",
+                            r.command, value=r.value, unit=r.unit, completed=r.twin != "not computed", why=r.why))
+    return out
 
 
 def _fmt(v, spec: str = ".2f", unit: str = "") -> str:
@@ -656,7 +679,7 @@ def rows_r7(factor: float, run, base_run, cap: dict | None, base_cap: dict | Non
     return rows
 
 
-__all__ = ["rows_r7_wet", "R7_WET_SCENARIO", "R7_WET_FACTOR", "rows_r1", "rows_r2", "rows_r3", "rows_r4", "rows_r5", "rows_r6", "rows_r7", "r1_label",
+__all__ = ["beside", "R12_FIXTURE", "R12_SETUP_WHY", "rows_r7_wet", "R7_WET_SCENARIO", "R7_WET_FACTOR", "rows_r1", "rows_r2", "rows_r3", "rows_r4", "rows_r5", "rows_r6", "rows_r7", "r1_label",
            "r1_template", "r2_template",
            "R3_TEMPLATE", "R4_TEMPLATE", "r4_runs_template", "rows_r4_variant", "r4_variant_template", "saturation_criterion", "PITCH_CRITERION", "R5_TEMPLATE", "r6_template", "r7_template", "disks_for_mass",
            "equivalent_mass", "min_pitch_for", "sinusoid_profile", "sinusoid_iri", "failed_rows", "SOURCE"]

@@ -152,6 +152,7 @@ def report_markdown(rows: list[Row], header: dict) -> str:
         "informational rows pass when their step completes; each command reproduces its row's number "
         "(capability reads R2's closed_loop.json in this folder).",
         "",
+        *([f"Set-up: {header['setup']}", ""] if header.get("setup") else []),
         "| id | what | paper | twin | tolerance | status | command |",
         "|---|---|---|---|---|---|---|",
     ]
@@ -289,6 +290,9 @@ def comparison_table(rows_by_rig: dict[str, list[Row]], headers: dict[str, dict]
             _, passed, note = _id_summary(rs)
             cells += [passed, _short(note, 110)]
         lines.append(f"| {i} | {RESULT_TITLES.get(i, '')} | {_short(paper, 40)} | " + " | ".join(cells) + " |")
+    setup = next((h.get("setup") for h in (headers or {}).values() if h.get("setup")), None)
+    if setup:
+        lines += ["", f"Set-up: {setup}"]
     if headers:
         lines += [""] + [f"- `{g}`: {_header_line(h)}, {sum(r.status == PASS for r in rows_by_rig[g])} pass / "
                          f"{sum(r.status == FAIL for r in rows_by_rig[g])} fail; its rows in full: `{g}/report.md`"

@@ -346,7 +346,8 @@ class _Reproduction:
         rig = self.fixture_rig(fixture)
         a = api.margins(rig, fixture=fixture, check=not self.quick, out=self.out / key, workers=self.workers)
         self.figure(key, a.plot())
-        self.rows += P.rows_r1(a.doc, self.cmd_margins(fixture), quick=self.quick, rig=rig)
+        rows = P.rows_r1(a.doc, self.cmd_margins(fixture), quick=self.quick, rig=rig)
+        self.rows += rows if fixture == P.R12_FIXTURE else P.beside(rows, fixture)
         return a.doc
 
     def r1_amplitudes(self) -> None:
@@ -365,7 +366,8 @@ class _Reproduction:
         a = api.closed_loop(self.fixture_rig(fixture), amplitudes=amps, mean=mean, freqs=freqs, fixture=fixture, quick=self.quick,
                             out=self.out / sub, workers=self.workers, progress=False)
         self.figure(sub, a.plot())
-        self.rows += P.rows_r2(a.doc, self.cmd_closed_loop(fixture), quick=self.quick, rig=self.fixture_rig(fixture))
+        rows = P.rows_r2(a.doc, self.cmd_closed_loop(fixture), quick=self.quick, rig=self.fixture_rig(fixture))
+        self.rows += rows if fixture == P.R12_FIXTURE else P.beside(rows, fixture)
         return a.doc
 
     def load_means(self) -> list[tuple[float, float]]:
@@ -595,7 +597,7 @@ def reproduce(out: str | Path = "runs/reproduce", *, quick: bool = False, rig: s
         "mode": "quick" if quick else "full", "rig": rig, "workers": workers,
         **started,
         "wall_time_s": pr.elapsed(), "steps": rep.steps, "figures": rep.figures,
-        "paper": "De Martin, Jacazio, Sorli, Aerospace 2022, 9, 114",
+        "paper": "De Martin, Jacazio, Sorli, Aerospace 2022, 9, 114", "setup": P.R12_SETUP_WHY,
     }
     rows = rep.rows
     doc = report_json(rows, header)

@@ -80,6 +80,18 @@ def test_r2_rows_from_a_closed_loop_document():
     assert "+4.6 dB" in rows[0].why and rows[0].why.startswith("a resonant peak")
 
 
+def test_the_set_ups_r1_r2_are_not_judged_on_are_shown_beside():
+    """R1/R2 are judged on P.R12_FIXTURE; another set-up's check rows become informational with their figures
+    and the verdict they would have had, so the report shows them without counting them."""
+    rows = P.rows_r2(_closed_loop_doc(1.9, None, peak5=4.6, fixture="locked", mean=0.0), "cmd")
+    shown = P.beside(rows, "locked")
+    assert [r.status for r in shown] == ["pass"] * len(rows) and all(r.tolerance == "informational" for r in shown)
+    assert shown[0].twin.startswith(rows[0].twin) and "outside 8.9 ± 0.9 Hz; locked set-up, not judged" in shown[0].twin
+    assert shown[0].why == rows[0].why and shown[0].value == rows[0].value
+    assert P.R12_FIXTURE == "spring" and "mean of 0 kN" in P.R12_SETUP_WHY
+    assert "Set-up: R1/R2 are judged on the spring fixture" in R.report_markdown(rows, {"setup": P.R12_SETUP_WHY})
+
+
 def test_informational_r1_r2_rows_state_every_operating_point():
     """The amplitude series of R1 and the loop across the mean load: one informational row each, every
     amplitude / mean in its text, sorted by mean, the contact loss marked."""
