@@ -1,7 +1,8 @@
 """The rig's capability envelope against the runway's demand (paper Fig. 12-13, R4 of docs/design.md §7).
 
 Capability: the closed-loop sine tests (`closed_loop.py`, Fig. 11) give per command amplitude A_i its
-bandwidth f_i: by default (`saturation_limit=None`, the paper's method) the -3 dB bandwidth. With a
+bandwidth f_i: by default (`saturation_limit=None`, the paper's method) the -3 dB bandwidth, cut below
+the first test that is not a sine response (a limit cycle: `closed_loop.DISTORTION_LIMIT`). With a
 `saturation_limit` (e.g. `SATURATION_LIMIT`, 5 %) it is cut at the last tested frequency below the first
 test whose valve sat at its stop for more than that fraction of the analysed time: while the valve is
 saturated the force loop is open, and the first harmonic can stay within -3 dB while the force is the
@@ -67,16 +68,18 @@ SATURATION_LIMIT = 0.05     # fraction of a test's time with |valve| at its stop
 
 def usable_bandwidth(closed_loop_doc: dict, amplitude: float, bandwidth: float | None,
                      saturation_limit: float | None = None) -> tuple[float | None, float | None]:
-    """(usable bandwidth [Hz] or None = up to the top tested frequency, first saturated frequency [Hz] or
-    None) of one tested amplitude: its -3 dB bandwidth cut at the last tested frequency below the first
-    case whose valve saturated more than `saturation_limit` (None: the -3 dB bandwidth alone)."""
-    if saturation_limit is None:
-        return bandwidth, None
-    cases = sorted((c for c in closed_loop_doc["cases"] if abs(c["amplitude_n"] - amplitude) <= 1e-6 * amplitude),
+    """(usable bandwidth [Hz] or None = up to the top tested frequency, first cut frequency [Hz] or None) of
+    one tested amplitude: its -3 dB bandwidth cut at the last tested frequency below the first case that is
+    not a sine response (distortion > DISTORTION_LIMIT: a limit cycle, whose first harmonic means nothing;
+    always) or whose valve saturated more than `saturation_limit` (None: no saturation cut)."""
+    from .closed_loop import DISTORTION_LIMIT
+    cases = sorted((c for c in closed_loop_doc["cases"]
+                    if "amplitude_n" in c and abs(c["amplitude_n"] - amplitude) <= 1e-6 * amplitude),
                    key=lambda c: c["freq_hz"])
     below = []
     for c in cases:
-        if c.get("valve_saturated_fraction", 0.0) > saturation_limit:
+        saturated = saturation_limit is not None and c.get("valve_saturated_fraction", 0.0) > saturation_limit
+        if saturated or c.get("distortion", 0.0) > DISTORTION_LIMIT:
             cut = below[-1] if below else 0.0
             return (cut if bandwidth is None else min(bandwidth, cut)), float(c["freq_hz"])
         below.append(float(c["freq_hz"]))
@@ -273,7 +276,7 @@ def capability(closed_loop_doc: dict, *, speed: float = 60.0, x0_grid=None, freq
         "mean_n": closed_loop_doc.get("mean_n"),
         "aircraft": aircraft.name, "aircraft_mass_kg": float(aircraft.mass.total),
         "tested": [{"amplitude_n": float(s["amplitude_n"]), "bandwidth_hz": s["bandwidth_hz"],
-                    "usable_bandwidth_hz": u[0], "saturated_from_hz": u[1],
+                    "usable_bandwidth_hz": u[0], "cut_from_hz": u[1],    # the first test saturated or not a sine response
                     "contact_lost": bool(s.get("contact_lost", False))} for s, u in zip(per_amp, usable)],
         "saturation_limit": saturation_limit,
         "top_tested_frequency_hz": f_top,

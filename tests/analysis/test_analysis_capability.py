@@ -97,6 +97,18 @@ def test_a_saturated_test_cuts_the_bandwidth_at_the_last_tested_frequency_below_
     assert C.usable_bandwidth(first_saturated, 10e3, 4.0, 0.05) == (0.0, 0.5)
 
 
+def test_a_limit_cycle_cuts_the_bandwidth_always():
+    """A test that is not a sine response (distortion > DISTORTION_LIMIT) is not credited, saturation limit or
+    not: the amplitude's bandwidth stops at the last tested frequency below it."""
+    from elisa_twin.analysis.closed_loop import DISTORTION_LIMIT
+    cl = _saturating_doc()
+    for c in cl["cases"]:
+        c["distortion"] = DISTORTION_LIMIT + 0.05 if (c["amplitude_n"], c["freq_hz"]) == (5e3, 2.0) else 0.01
+    assert C.usable_bandwidth(cl, 5e3, 6.0, None) == (1.0, 2.0)
+    assert C.usable_bandwidth(cl, 5e3, 6.0, 0.05) == (1.0, 2.0)
+    assert C.usable_bandwidth(cl, 10e3, 4.0, None) == (4.0, None)          # its sine responses: unchanged
+
+
 def test_the_saturation_limit_shrinks_the_capability(tmp_path):
     """F_cap at 1.5 Hz: 10 kN by -3 dB alone, 5 kN when the ±10 kN test saturated above 1 Hz does not pass;
     the document says which criterion made it."""
