@@ -170,10 +170,10 @@ def plot_signals(table: pa.Table, names: list[str] | None = None, *, t: tuple[fl
     """The Figure of `Run.plot` from a signals table (also `elisa-twin plot`)."""
     import matplotlib.pyplot as plt
 
-    from viz.layout import OVERVIEW
+    from .signals import VIEWS
     cols = set(table.column_names)
     if names is None:
-        panels = [(view, [n for n in sig if n in cols]) for view, sig in OVERVIEW]
+        panels = [(view, [n for n in sig if n in cols]) for view, sig in VIEWS]
         panels = [(v, s) for v, s in panels if s]
     else:
         unknown = [n for n in names if n not in cols]

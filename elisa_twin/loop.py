@@ -56,6 +56,7 @@ from .measurements import Measurements
 from .mujoco_rig import MOVING_BODIES, RigAdapter, build_model
 from .params import BENCH_FIXTURES, Rig
 from .scenario import Scenario
+from . import signals as SIG
 from .command.generator import SIGNALS as GENERATOR_SIGNALS
 from .protections import Protections
 from .sequencer import DONE, PHASE_NAMES, PHASES, Sequencer
@@ -63,39 +64,16 @@ from .test_article.shock_absorber import ShockAbsorberParams
 from .test_article.surfaces import surface as surface_by_name
 from .test_article.tire import TireParams
 
-#: recorded signals: name -> SI unit. The first block is stable API (tests, regression, plots).
-SIGNALS: dict[str, str] = {
-    "time": "s", "phase": "-", "force_cmd": "N", "force_hla": "N", "platform_z": "m", "shock_stroke": "m",
-    "tire_force": "N", "drum_speed": "rad/s", "drum_tip_speed": "m/s", "wheel_speed": "rad/s", "slip": "-",
-    "mu": "-", "brake_torque": "N*m", "brake_cmd": "N*m",
-    # more detail
-    "z_ref": "m", "platform_v": "m/s", "hla_stroke": "m", "tire_deflection": "m", "traction_force": "N",
-    "wheel_tip_speed": "m/s", "effective_radius": "m", "shock_force": "N", "shock_gas_force": "N",
-    "shock_hydraulic_force": "N", "shock_friction_force": "N", "shock_stroke_rate": "m/s",
-    "drum_motor_torque": "N*m", "wheel_rolling_resistance": "N*m", "drum_rolling_resistance": "N*m",
-    "load_cell_force": "N", "antiskid_cmd": "-", "fault_active": "-", "protection_trip": "-",
-    "tread_deflection": "m", "transient_slip": "-",
-}
-#: joint coordinates recorded too (m for slides, rad for hinges): the recording can be rebuilt from them
-JOINT_SIGNALS = {"q_cylinder_mount": "m", "q_rod_slide": "m", "q_platform_slide": "m", "q_leg_mount": "m",
-                 "q_shock_stroke": "m", "q_wheel_spin": "rad", "q_drum_spin": "rad", "q_flywheel_spin": "rad"}
-SIGNALS.update(JOINT_SIGNALS)
+#: the loop's columns (signals.py: the loop's own, the plant kernel's outputs, the joints): name -> SI unit
+SIGNALS: dict[str, str] = SIG.of(SIG.LOOP, SIG.PLANT, SIG.JOINTS)
+JOINT_SIGNALS = SIG.of(SIG.JOINTS)
 _COL = {name: i for i, name in enumerate(SIGNALS)}
-#: recorded signals that are plant-kernel outputs (plant.py O_*), copied every recorded step by both loops
-PLANT_SIGNALS = {
-    "platform_z": P.O_PLATFORM_Z, "shock_stroke": P.O_STROKE, "tire_force": P.O_FN, "drum_speed": P.O_DRUM_SPEED,
-    "drum_tip_speed": P.O_VDRUM, "wheel_speed": P.O_WHEEL_SPEED, "slip": P.O_SLIP, "mu": P.O_MU,
-    "platform_v": P.O_PLATFORM_V, "hla_stroke": P.O_HLA_STROKE, "tire_deflection": P.O_DELTA,
-    "traction_force": P.O_FT, "wheel_tip_speed": P.O_VWHEEL, "effective_radius": P.O_REFF,
-    "shock_force": P.O_FSA, "shock_gas_force": P.O_FGAS, "shock_hydraulic_force": P.O_FHYD,
-    "shock_friction_force": P.O_FFRIC, "shock_stroke_rate": P.O_STROKE_RATE,
-    "wheel_rolling_resistance": P.O_WHEEL_RR, "drum_rolling_resistance": P.O_DRUM_RR,
-    "load_cell_force": P.O_LOAD_CELL, "tread_deflection": P.O_TREAD, "transient_slip": P.O_KAPPA}
+#: recorded signals that are plant-kernel outputs, copied every recorded step by both loops: name -> plant.O_*
+PLANT_SIGNALS = {s.name: getattr(P, s.plant_output) for s in SIG.REGISTRY.values() if s.block == SIG.PLANT}
 #: (record column, plant output) of PLANT_SIGNALS
 _PLANT_COLS = np.array([(_COL[name], o) for name, o in PLANT_SIGNALS.items()], dtype=np.int64)
 #: the loop's own signals set at the controller tick and held between ticks, in the order of the tick's values
-_TICK_HELD = ("phase", "force_cmd", "brake_cmd", "z_ref", "drum_motor_torque", "antiskid_cmd", "fault_active",
-              "protection_trip")
+_TICK_HELD = tuple(n for n in SIGNALS if SIG.REGISTRY[n].block == SIG.LOOP and SIG.REGISTRY[n].rate == "tick")
 _TICK_HELD_COLS = [_COL[name] for name in _TICK_HELD]
 
 
@@ -423,12 +401,7 @@ class Twin:
                                                                 np.zeros(1), np.zeros(20))
             io[C.IO_BRAKE_OMEGA_S] = brake.p.speed_regularization
         # the record columns held between ticks (the rest are written by the compiled steps)
-        held = list(_TICK_HELD_COLS)
-        if n_hla:
-            held += list(range(c_hla + 4, c_brake))
-        if n_brake:
-            held.append(c_brake + n_brake - 1)
-        held += list(range(c_gen, rows.shape[1]))
+        held = [i for i, name in enumerate(self.signal_units) if SIG.REGISTRY[name].rate == "tick"]
         held_cols = np.array(held, dtype=np.int64)
         held_vals = np.zeros(len(held))
         counters = np.zeros(C.CN_N, dtype=np.int64)

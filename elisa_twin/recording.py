@@ -19,44 +19,12 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from . import signals as SIG
 from .errors import UserError
 from .mujoco_rig import MOVING_BODIES
 
-#: group of every signal the loop and its components record (others fall in "other")
-GROUP_OF = {
-    "command": ("phase", "force_cmd", "z_ref", "brake_cmd", "antiskid_cmd"),
-    "hla": ("force_hla", "load_cell_force", "load_cell_meas", "hla_stroke", "valve_cmd", "position_bound"),
-    "hydraulics": ("p1", "p2", "bypass_flow", "spool"),
-    "mechanics": ("platform_z", "platform_v", "shock_stroke", "shock_stroke_rate", "shock_force", "shock_gas_force",
-                  "shock_hydraulic_force", "shock_friction_force", "drum_speed", "drum_tip_speed", "wheel_speed",
-                  "wheel_tip_speed", "drum_motor_torque"),
-    "tire": ("tire_force", "tire_deflection", "traction_force", "slip", "mu", "effective_radius",
-             "tread_deflection", "transient_slip",
-             "wheel_rolling_resistance", "drum_rolling_resistance"),
-    "brake": ("brake_torque", "clamp_force", "clamp_cmd", *(f"ema{i}_{q}" for i in range(1, 5)
-                                                             for q in ("iq", "force", "speed"))),
-}
-AIRCRAFT_PREFIXES = ("aircraft_", "force_cmd_aircraft", "lift", "tail_lift", "drag", "thrust", "x_rw",
-                     "runway_position", "f_mlg", "f_nlg", "mlg_", "nlg_", "longitudinal_acceleration")
 ARROW_SCALE = 2.5e-5            # m/N: 40 kN draws as 1 m
 ARROW_OFFSET = (0.0, -0.35, 0.0)  # beside the rod and strut (the forces act on the centre line)
-
-
-def signal_groups(names) -> dict[str, str]:
-    lookup = {n: g for g, members in GROUP_OF.items() for n in members}
-    out = {}
-    for name in names:
-        if name == "time":
-            continue
-        if name in lookup:
-            out[name] = lookup[name]
-        elif name.startswith("q_"):
-            out[name] = "joints"
-        elif name.startswith(AIRCRAFT_PREFIXES):
-            out[name] = "aircraft"
-        else:
-            out[name] = "other"
-    return out
 
 
 def force_arrows(model, poses, pose_idx, signals) -> dict:
@@ -111,7 +79,7 @@ def write_run_recording(path: Path, model, signals, units, pose_times, poses, re
     images = camera_frames(model, signals) if camera else None
     write_recording(path, model, signals["time"], poses, {k: v for k, v in signals.items() if k != "time"},
                     units=units, recording_id=recording_id, pose_times=pose_times,
-                    arrows=force_arrows(model, poses, idx, signals), groups=signal_groups(signals),
+                    arrows=force_arrows(model, poses, idx, signals), groups=SIG.groups(signals), views=SIG.VIEWS,
                     images=images)
 
 
@@ -156,7 +124,7 @@ class LiveStream:
         self.model = twin.model
         units = twin.signal_units
         try:
-            self.rec = LiveRecording(twin.model, units, signal_groups(units), body_names=list(twin.adapter.body_ids),
+            self.rec = LiveRecording(twin.model, units, SIG.groups(units), views=SIG.VIEWS, body_names=list(twin.adapter.body_ids),
                                      connect=connect, spawn=spawn, recording_id=recording_id)
         except (ConnectionError, RuntimeError, OSError) as exc:
             raise UserError(f"cannot stream to the rerun viewer: {exc}",

@@ -29,7 +29,7 @@ import rerun.blueprint as rrb
 
 __all__ = [
     "TIMELINE",
-    "OVERVIEW",
+    "Views",
     "SIGNALS_ROOT",
     "RIG_ROOT",
     "signal_entity",
@@ -43,22 +43,15 @@ TIMELINE = "sim_time"
 RIG_ROOT = "rig"
 SIGNALS_ROOT = "signals"
 
-#: The overview stack of the default blueprint: (view name, signal names in the order they are plotted).
-OVERVIEW: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("force", ("force_cmd", "force_hla", "tire_force")),
-    ("hydraulic pressures", ("p1", "p2")),
-    ("speeds", ("drum_tip_speed", "wheel_tip_speed")),
-    ("slip and mu", ("slip", "mu")),
-    ("brake", ("brake_cmd", "brake_torque")),
-    ("EMA currents", ("ema1_iq", "ema2_iq", "ema3_iq", "ema4_iq")),
-)
+#: Views, as the caller gives them: ((view name, signal names in the order they are plotted), ...). viz knows no
+#: signal names of its own; the rig's views are elisa_twin/signals.py's VIEWS.
+Views = Sequence[tuple[str, Sequence[str]]]
 
 # matplotlib's tab10, so two lines in one view never share a colour
 _PALETTE = (
     (31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
     (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207),
 )
-_OVERVIEW_INDEX = {name: i for _, names in OVERVIEW for i, name in enumerate(names)}
 
 
 def _part(name: str) -> str:
@@ -102,9 +95,9 @@ def camera_entity(camera: str) -> str:
     return f"{RIG_ROOT}/camera/{_part(camera)}"
 
 
-def series_color(name: str) -> tuple[int, int, int]:
-    """Line colour of a signal: distinct within each overview view, a stable hash colour otherwise."""
-    i = _OVERVIEW_INDEX.get(name)
+def series_color(name: str, views: Views = ()) -> tuple[int, int, int]:
+    """Line colour of a signal: distinct within each of `views`, a stable hash colour otherwise."""
+    i = next((names.index(name) for _, names in views if name in names), None)
     if i is None:
         i = zlib.crc32(name.encode()) % len(_PALETTE)
     return _PALETTE[i % len(_PALETTE)]
@@ -125,6 +118,7 @@ def default_blueprint(
     *,
     cameras: Sequence[str] = (),
     timeline: str = TIMELINE,
+    views: Views = (),
 ) -> rrb.Blueprint:
     """The default layout for a rig recording, built from the signals that exist.
 
@@ -132,6 +126,7 @@ def default_blueprint(
         the groups). ``None`` (the old call ``default_blueprint()``): one time-series view of all ``/signals``.
     groups: signal name -> group path (decides the entity paths the views refer to).
     cameras: MuJoCo cameras whose frames are recorded under ``/rig/camera/{camera}`` (a 2-D view each).
+    views: the overview stack ((name, signal names), ...): one time-series view each, of the signals present.
     """
     names, groups = _names_and_groups(signals_present, groups)
     present = set(names)
@@ -148,7 +143,7 @@ def default_blueprint(
         left = rig_view
 
     overview = []
-    for view_name, wanted in OVERVIEW:
+    for view_name, wanted in views:
         paths = ["/" + signal_entity(n, groups) for n in wanted if n in present]
         if paths:
             overview.append(rrb.TimeSeriesView(origin=f"/{SIGNALS_ROOT}", contents=paths, name=view_name))

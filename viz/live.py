@@ -75,6 +75,7 @@ class LiveRecording:
         image_format: str = "jpeg",
         jpeg_quality: int = 85,
         arrow_radius: float = 0.04,
+        views=(),
     ):
         if connect is not None and spawn:
             raise ValueError("give either connect=ADDR or spawn=True, not both")
@@ -94,7 +95,8 @@ class LiveRecording:
         signal_names = [n for n in self.units if n != "time"]
         for n in signal_names:
             signal_entity(n, self.groups)
-        self.blueprint = default_blueprint(signal_names, self.groups, cameras=self.cameras)
+        self.views = tuple(views)
+        self.blueprint = default_blueprint(signal_names, self.groups, cameras=self.cameras, views=self.views)
 
         self.url: str | None = None
         sinks: list = []
@@ -174,7 +176,7 @@ class LiveRecording:
         rec = self._rec
         for name in sigs:
             if name not in self._styled:
-                log_signal_style(rec, name, self.units, self.groups)
+                log_signal_style(rec, name, self.units, self.groups, self.views)
                 self._styled.add(name)
         for name in arrs:
             if name not in self._arrows_styled:

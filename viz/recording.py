@@ -178,9 +178,10 @@ def series_label(name: str, units: Mapping[str, str]) -> str:
     return f"{name} [{unit}]" if unit else name
 
 
-def log_signal_style(rec: rr.RecordingStream, name: str, units: Mapping[str, str], groups: Mapping[str, str]) -> None:
+def log_signal_style(rec: rr.RecordingStream, name: str, units: Mapping[str, str], groups: Mapping[str, str],
+                     views=()) -> None:
     rec.log(signal_entity(name, groups),
-            rr.SeriesLines(names=[series_label(name, units)], colors=[series_color(name)]),
+            rr.SeriesLines(names=[series_label(name, units)], colors=[series_color(name, views)]),
             static=True, strict=True)
 
 
@@ -297,6 +298,7 @@ def write_recording(
     image_format: str = "jpeg",
     jpeg_quality: int = 85,
     arrow_radius: float = 0.04,
+    views=(),
 ) -> None:
     """Write rig geometry, body poses, force arrows, camera frames and signals of one run to ``path``.
 
@@ -318,6 +320,7 @@ def write_recording(
     images: ``(times (K,), frames uint8 (K,H,W,3))`` of ``camera``, or a mapping camera -> such a pair; logged at
         ``rig/camera/{camera}`` (see :class:`viz.camera.CameraFrames`).
     image_format: ``"jpeg"`` (default, small), ``"png"`` (lossless) or ``"raw"`` (``rr.Image``, large).
+    views: the overview stack of the stored blueprint, ((view name, signal names), ...) (:func:`default_blueprint`).
 
     Raises ValueError on inconsistent input, before anything is written.
     """
@@ -346,12 +349,12 @@ def write_recording(
     rec.set_log_time_enabled(False)
     rec.set_log_tick_enabled(False)
     try:
-        rec.save(part, default_blueprint=default_blueprint(list(sigs), groups, cameras=list(imgs)))
+        rec.save(part, default_blueprint=default_blueprint(list(sigs), groups, cameras=list(imgs), views=views))
 
         geom_bodies = log_rig_geometry(rec, model, root="rig")
         log_static_poses(rec, model, geom_bodies, poses)
         for name in sigs:
-            log_signal_style(rec, name, units, groups)
+            log_signal_style(rec, name, units, groups, views)
         for i, name in enumerate(arrs):
             log_arrow_style(rec, name, i, arrow_radius)
 

@@ -50,6 +50,7 @@ from actuators.hydraulics.orifice import Orifice
 from actuators.hydraulics.seal_friction import SealFriction
 from actuators.hydraulics.servovalve import Servovalve
 
+from .. import signals as SIG
 from ..control.clip import clip
 from ..control.compensation import ActuatorCompensation, CompensationParams
 from ..control.force_loop import ForceLoop, ForceLoopGains
@@ -93,10 +94,8 @@ def compensation_params(rig: Rig, params) -> CompensationParams:
 
 
 class ElectroHydraulicHla:
-    #: extra signals this component records: name -> unit
-    SIGNALS = {"p1": "Pa", "p2": "Pa", "bypass_flow": "m^3/s", "spool": "m", "valve_cmd": "-",
-               "position_bound": "-", "load_cell_meas": "N", "force_loop_cmd": "-", "velocity_comp_cmd": "-",
-               "pressure_comp_cmd": "-", "actuator_velocity_meas": "m/s"}
+    #: extra signals this component records (signals.py): name -> unit, in signal_values() order
+    SIGNALS = SIG.of(SIG.HLA)
 
     def __init__(self, rig: Rig, moving_weight: float):
         self.params = hla_params(rig)

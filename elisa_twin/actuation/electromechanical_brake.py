@@ -28,6 +28,7 @@ from actuators.ema.bldc_motor import MOT_OPEN_PHASE
 from actuators.ema.brake_stack import brake_torque_hold
 from actuators.ema.ema import EMA_OFF_MOT, EMA_S_IA, EMA_S_TH_M, EMA_S_TICK, EMA_S_V_RS
 
+from .. import signals as SIG
 from ..params import Rig
 
 N_EMA = 4
@@ -42,8 +43,8 @@ def brake_params(rig: Rig) -> BrakeParams:
 
 
 class ElectromechanicalBrake:
-    SIGNALS = {**{f"ema{i}_iq": "A" for i in range(1, 5)}, **{f"ema{i}_force": "N" for i in range(1, 5)},
-               **{f"ema{i}_speed": "rad/s" for i in range(1, 5)}, "clamp_force": "N", "clamp_cmd": "N"}
+    #: extra signals this component records (signals.py): name -> unit, in signal_values() order
+    SIGNALS = SIG.of(SIG.BRAKE)
 
     def __init__(self, rig: Rig):
         self.brake = EBrake(brake_params(rig))

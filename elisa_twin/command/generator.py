@@ -56,6 +56,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from .. import signals as SIG
 from .aircraft import (
     AC_G,
     AC_MASS,
@@ -256,13 +257,8 @@ def static_equilibrium(ac_arr: np.ndarray, tab: np.ndarray, mlg: GearParams, nlg
 # ---------------------------------------------------------------------------------------------------
 # the block
 
-#: signals offered for recording: name -> SI unit
-SIGNALS: dict[str, str] = {
-    "force_cmd_aircraft": "N", "aircraft_speed": "m/s", "aircraft_z": "m", "aircraft_vertical_speed": "m/s",
-    "aircraft_pitch": "rad", "longitudinal_acceleration": "m/s^2", "lift": "N", "tail_lift": "N", "drag": "N",
-    "thrust": "N", "x_rw": "m", "x_rw_nlg": "m", "runway_position": "m", "f_mlg": "N", "f_nlg": "N",
-    "mlg_stroke": "m", "nlg_stroke": "m", "mlg_tire_force": "N", "nlg_tire_force": "N",
-}
+#: signals offered for recording (signals.py): name -> SI unit, in signal_values() order
+SIGNALS: dict[str, str] = SIG.of(SIG.AIRCRAFT)
 
 
 class ForceCommandGenerator:

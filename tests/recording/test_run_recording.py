@@ -10,7 +10,7 @@ import pyarrow.parquet as pq
 from rerun.chunk import RrdReader
 
 from elisa_twin.mujoco_rig import MOVING_BODIES
-from elisa_twin.recording import signal_groups
+from elisa_twin.signals import groups as signal_groups
 from elisa_twin.run import run_scenario
 
 

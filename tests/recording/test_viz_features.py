@@ -9,6 +9,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 import pytest
+
+from elisa_twin.signals import VIEWS
 from PIL import Image
 from rerun.chunk import RrdReader
 
@@ -81,7 +83,7 @@ def rrd(run, frames, tmp_path_factory):
     m, t, pt, poses, signals, arrows = run
     path = tmp_path_factory.mktemp("feat") / "run.rrd"
     write_recording(path, m, t, poses, signals, units=UNITS, pose_times=pt, arrows=arrows, groups=GROUPS,
-                    images=frames, camera="side", image_format="png", chunk=50)
+                    images=frames, camera="side", image_format="png", chunk=50, views=VIEWS)
     return path
 
 
@@ -176,6 +178,14 @@ def test_blueprint_views_follow_the_signals(rrd):
     assert "speeds" not in views and "brake" not in views                            # none of theirs recorded
     assert {"command", "hla", "hla/hydraulics", "tire", "all signals"} <= set(views)
     assert any("- /rig/camera/**" in q for q in views["rig"])                        # no 2-D image in the 3-D view
+
+
+def test_viz_knows_no_signal_names_of_its_own():
+    """Without views from the caller the blueprint has the rig, the group tabs and "all signals", no overview."""
+    import viz.layout as layout
+    assert not any(hasattr(layout, n) for n in ("OVERVIEW", "GROUP_OF"))
+    assert layout.series_color("force_cmd") == layout.series_color("force_cmd", ())
+    assert layout.series_color("force_hla", VIEWS) != layout.series_color("force_cmd", VIEWS)   # one view, two colours
 
 
 def test_default_blueprint_builds_for_any_subset():
