@@ -120,14 +120,14 @@ class Run:
     def load(cls, run_dir: str | Path) -> "Run":
         """A run folder written by `elisa-twin run` or `Run.save`."""
         import tomllib
+
+        from .outputs import read_signals
         run_dir = Path(run_dir)
-        sig = run_dir / "signals.parquet"
-        if not sig.is_file():
-            raise UserError("not a run folder (no signals.parquet)", file=str(run_dir))
+        table = read_signals(run_dir)
         summary_path, params_path = run_dir / "summary.json", run_dir / "params.resolved.toml"
         summary = json.loads(summary_path.read_text()) if summary_path.is_file() else {}
         params = tomllib.loads(params_path.read_text()) if params_path.is_file() else {}
-        return cls(pq.read_table(sig), summary, params, _source=run_dir)
+        return cls(table, summary, params, _source=run_dir)
 
     # ---- looking at it -------------------------------------------------------------------------
     def plot(self, signals: list[str] | None = None, *, t: tuple[float, float] | None = None):

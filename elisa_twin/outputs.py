@@ -63,6 +63,14 @@ def signals_table(result: RunResult) -> pa.Table:
     return pa.Table.from_arrays([pa.array(v) for v in result.signals.values()], schema=schema)
 
 
+def read_signals(run_dir: Path) -> pa.Table:
+    """signals.parquet of a run folder (written by `write_run`)."""
+    sig = Path(run_dir) / "signals.parquet"
+    if not sig.is_file():
+        raise UserError("not a run folder (no signals.parquet)", file=str(run_dir))
+    return pq.read_table(sig)
+
+
 def write_parquet(result: RunResult, path: Path) -> None:
     pq.write_table(signals_table(result), path, compression="zstd", write_statistics=False)
 

@@ -90,7 +90,7 @@ def rebuild_recording(run_dir: Path, camera: bool = False) -> Path:
     from viz.rebuild import joint_columns_from_signals, poses_from_joint_signals
 
     from .mujoco_rig import build_model
-    from .run import resolve_inputs
+    from .inputs import resolve_inputs
     run_dir = Path(run_dir)
     sig_path, params = run_dir / "signals.parquet", run_dir / "params.resolved.toml"
     for p in (sig_path, params):

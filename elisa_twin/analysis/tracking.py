@@ -134,10 +134,10 @@ def main_tracking(argv: list[str]) -> int:
 
     lo, hi = pair(a.speeds, "--speeds")
     band = pair(a.band, "--band")
-    from ..api import Run
-    run = Run.load(Path(a.run_dir))
+    from ..outputs import read_signals
+    signals = read_signals(Path(a.run_dir))
     try:
-        g = force_tracking_gain(run.signals, lo, hi, band, measured=a.measured)
+        g = force_tracking_gain(signals, lo, hi, band, measured=a.measured)
     except KeyError as exc:
         raise UserError(str(exc.args[0]), file=a.run_dir) from None
     except ValueError as exc:
