@@ -346,7 +346,7 @@ def sweep(path: str | Path, out: Path, workers: int | None = None, cluster: str 
     rerun = bool(doc.get("rerun", False))
     cases = expand_cases(doc)
     # validate every case before starting any (bad keys fail fast, nothing written)
-    from .run import resolve_inputs
+    from .inputs import resolve_inputs
     for sets in cases:
         resolve_inputs(scenario, sets)
 

@@ -133,7 +133,7 @@ def _fmt(v, unit: str) -> str:
 def _rig(a):
     """The rig of an analysis: --rig with its --set KEY=VALUE overrides."""
     from ..params import load_rig
-    from ..run import parse_set
+    from ..inputs import parse_set
     sets = parse_set(a.set or [])
     if getattr(a, "fixture", "free") != "free":
         sets["platform.fixture"] = a.fixture
