@@ -1,4 +1,4 @@
-"""The Python API (issue 14): load rigs and scenarios, run, inspect, plot, save, compare.
+"""The Python API: load rigs and scenarios, run, inspect, plot, save, compare.
 
     import elisa_twin as et
     r = et.run("sine-5kN-2Hz", duration=1.0, set={"tire.stiffness": "1.5 MN/m"})

@@ -1,5 +1,5 @@
 """The compiled inner loop: the twin's per-base-step physics between two controller ticks in one numba
-call around MuJoCo's C step (docs/design.md §2 rule 6, issue 12). `loop.Twin.run` wires it; this module only
+call around MuJoCo's C step (docs/design.md §2 rule 6; docs/architecture.md). `loop.Twin.run` wires it; this module only
 knows plain arrays.
 
 Each base step k, in the order of `loop.py` (whose Python loop stays as the reference path):

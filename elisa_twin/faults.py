@@ -1,4 +1,4 @@
-"""Faults as scenario data (issue 13, item 2): a `[[faults]]` list, each with its kind, its onset (a time,
+"""Faults as scenario data: a `[[faults]]` list, each with its kind, its onset (a time,
 or an event of the test sequence plus a delay) and its parameters. From its onset a fault stays active
 to the end of the run. The RT computer sees the sensor faults; the actuator faults change the plant.
 

@@ -1,4 +1,4 @@
-"""Rig protections: the RT computer's limit detectors (interlocks) and what makes them trip (issue 13, item 3).
+"""Rig protections: the RT computer's limit detectors (interlocks) and what makes them trip.
 
 A servo-hydraulic test rig does not rely on its test sequence alone: its controller watches a few
 signals every period and, when one leaves its band, stops the test (the limit detectors of MTS Series

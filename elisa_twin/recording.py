@@ -1,5 +1,5 @@
 """A run as a rerun recording: which signal goes in which group, the force arrows, camera frames,
-live streaming, and rebuilding a recording from a run folder without re-simulating (issue 6).
+live streaming, and rebuilding a recording from a run folder without re-simulating.
 
 The rerun specifics (entity paths, blueprint, send_columns, snapshots) live in `viz`; this module
 only knows the rig: its signals, its bodies and sites, its cameras.

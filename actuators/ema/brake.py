@@ -124,7 +124,7 @@ def brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, ou
     a gap or a fault) only EMA 0 is integrated and its state copied to the others at the end; the
     clamp force is still the sum of the four pad forces in the same order, so the result is bit for bit
     that of integrating all four (`brake_step_each`, tests/ema). Any difference falls back to four
-    integrations. The four identical EMAs cost 45 us per base step, one 9 us (issue 12)."""
+    integrations. The four identical EMAs cost 45 us per base step, one 9 us (elisa-twin bench)."""
     _brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, out, True)
 
 

@@ -10,8 +10,8 @@ A load actuator (the HLA with its rig controls) and a brake each offer:
 
 `LoadActuator.control(t, force_cmd, z_ref, z_ref_rate, meas)` takes the force command and the
 position set of the modulating loop; `Brake.control(t, brake_cmd, meas)` the torque demand. The
-ideal components here are the characterization options; the electro-hydraulic HLA (issue 3)
-and the E-brake (issue 4) plug in behind the same calls.
+ideal components here are the characterization options; the electro-hydraulic HLA
+and the E-brake plug in behind the same calls.
 """
 
 from __future__ import annotations

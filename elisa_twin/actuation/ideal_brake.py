@@ -5,7 +5,7 @@
 The tanh is a regularised sign: at speed it is the command, near standstill it turns into a stiff
 viscous hold (slope T_cmd / omega_s) that an explicit force at the 0.1 ms base step can carry
 without chattering (T_max dt / (omega_s I_w) < 2 is checked at start-up). The stick/slip brake of
-eq. 14 comes with the E-brake (issue 4). Returned torque acts on the wheel hinge (negative brakes
+eq. 14 is the E-brake's (electromechanical_brake.py). Returned torque acts on the wheel hinge (negative brakes
 a wheel rolling forward).
 """
 

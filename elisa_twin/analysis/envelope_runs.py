@@ -1,4 +1,4 @@
-"""Time-domain confirmation of the capability envelope (paper Fig. 12-13, R4; issue 11 item 5).
+"""Time-domain confirmation of the capability envelope (paper Fig. 12-13, R4).
 
 `capability.py` predicts from the closed-loop sine tests which sinusoidal runways (amplitude X0, pitch
 L0) the rig reproduces at every speed up to v_max: X0 <= X0_max(f) for all f <= v_max / L0, with

@@ -17,7 +17,7 @@ and the peak of |T_l| from the grid. A candidate is admissible when GM >= gm_min
 every level; the best admissible one has the largest worst-level bandwidth among those whose worst
 peak is <= peak_max (if none, the smallest worst peak).
 
-What it shows on the baseline (closing note of issue 3): the large-signal plant (strut sliding,
+What it shows on the baseline (measured when the loop design was added): the large-signal plant (strut sliding,
 >= 2 % valve) integrates from 0.5 to 5 Hz (-40..-55 deg), dips at the platform-on-leg
 anti-resonance near 8 Hz and peaks at the oil-column resonance near 36 Hz, ~18 dB above its 8 Hz
 level. An integral loop with GM 25.6 dB then crosses over near 1 Hz; over the default grid no gain

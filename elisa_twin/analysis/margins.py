@@ -39,7 +39,7 @@ integral loop has less phase. 1 % is kept as the R1 level, the analogue of a lin
 point with the friction regularised; `loop_design.py` evaluates gains over several levels.
 
 Operating point: 30 kN by default (`DEFAULT_FORCE`), the mean of the closed-loop sine tests and near
-the 26.5 kN static load of the landing. With the baseline's double-rod HLA and laminar by-pass (issue 11)
+the 26.5 kN static load of the landing. With the baseline's double-rod HLA and laminar by-pass
 the plant is nearly the same at every mean (10 / 25 / 45 kN: GM 37.0 / 38.1 / 39.3 dB, PM 62 / 70 / 57
 deg); with the single-rod option (`hydraulics.cylinder.through_rod = false`, A1/A2 = 1.64) p1 - p2 crosses
 zero near 20 kN, where a turbulent by-pass's incremental conductance dQ/dp ~ 1/sqrt(|p1 - p2|) peaks

@@ -250,13 +250,13 @@ def rows_r2(doc: dict, command: str, *, quick: bool = False, rig: str | None = N
     return rows
 
 
-# ---- R2 across the mean load (issue 11 item 2: the loop good across the landing's loads) -------------
+# ---- R2 across the mean load (the loop good across the landing's loads) -------------
 
 #: speeds [m/s] whose load-cell mean the loop is shown at, beside R2's 30 kN: at rest and at 60 m/s (lift)
 LOAD_SPEEDS = (0.0, 60.0)
 LOAD_AMPLITUDES = (5e3, 10e3)       # N, the small-signal amplitudes tested at each mean
 LOAD_WHAT = "the loop across the mean load (free fixture; ±5 / ±10 kN bandwidth and peak, 1 % valve margins)"
-LOAD_TEMPLATE = [("R2", LOAD_WHAT, "good across 5-45 kN (issue 11)", "informational")]
+LOAD_TEMPLATE = [("R2", LOAD_WHAT, "good across 5-45 kN (the landing's loads)", "informational")]
 
 
 def run_load_cell_mean(rig, speed: float) -> float:
@@ -607,7 +607,7 @@ R7_LOCK_SPEED = 10.0                              # m/s
 
 
 def rows_r7_wet(factor: float, run, disks: int, command: str) -> list[Row]:
-    """The heavier aircraft on the wet runway (issue: R7 on the wet runway too): the time the wheel is locked
+    """The heavier aircraft on the wet runway (R7 on the wet runway): the time the wheel is locked
     (slip > R7_LOCK_SLIP) while braking above R7_LOCK_SPEED, its largest slip and the stop; informational,
     a lock is reported as the rig's limit (the anti-skid is tuned at the baseline mass)."""
     from ..sequencer import BRAKING

@@ -177,7 +177,7 @@ class Flat(_Profile):
 
     def elevation(self, s):
         """0 [m] (float or array): `_Profile.elevation`'s values without its array work (the aircraft
-        model samples the runway at every substep, issue 12)."""
+        model samples the runway at every substep)."""
         return 0.0 if _is_scalar(s) else np.zeros(np.shape(s))
 
     def slope(self, s):

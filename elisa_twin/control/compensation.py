@@ -1,5 +1,5 @@
 """Actuator velocity, acceleration and differential-pressure compensations of the force loop (paper
-Fig. 5, §2.2: "present in the scheme", provisionally not proposed in the paper; issue 11).
+Fig. 5, §2.2: "present in the scheme", provisionally not proposed in the paper: a design-variant option, off on `e-lisa-paper`).
 
 eq. (1) alone sees, on the loaded leg, a plant that integrates: to raise the force on the ~5e5 N/m of
 gas spring and tire the actuator must move, i.e. the valve must pass the flow A1 x_dot, and an integral

@@ -96,7 +96,7 @@ def test_baseline_loop_design_files(rig, tmp_path):
     """On the twin's plant (two levels, a small grid): the files, the calibrated baseline's figures per
     level (measured: GM 26.0 / 46.5 dB, PM 78.9 / 85.5 deg at 1 / 3 % valve: the platform-on-leg mode's phase
     crossover at 7.5 Hz exists only at the small level, the oil column's at 47 Hz above), and that the grid's gains
-    (the scale of eq. (1) alone before issue 11: K_I >= 2.2e-4) all break GM >= 25.6 dB on the
+    (the scale of eq. (1) alone before the loaded-leg tuning: K_I >= 2.2e-4) all break GM >= 25.6 dB on the
     compensated plant, whose gain is ~6 dB higher."""
     grid = {"k_i": (2.2e-4, 1e-3), "k_p": (0.0, 2e-6), "k_d": (0.0,), "k_f": (0.0, 4e-5)}
     doc = LD.analyze_loop_design(rig, tmp_path, levels=(0.01, 0.03), grid=grid, pm_min=0.0, progress=None)

@@ -97,7 +97,7 @@ def test_open_loop_composition_agrees_with_closed_loop_injection(rig):
 
 @pytest.mark.slow
 def test_calibrated_baseline_margins(rig, tmp_path):
-    """R1 as the loaded-leg calibration reaches it (30 kN, 1 % valve stepped sine; issue 11): GM 26.0 dB at
+    """R1 as the loaded-leg calibration reaches it (30 kN, 1 % valve stepped sine): GM 26.0 dB at
     7.5 Hz and PM 78.9 deg at 0.48 Hz (paper 25.6 dB / 82.7 deg), within 1.5 dB / 3 deg, with the
     closed-loop check (reached: 0.08 dB, 0.36 deg). The phase crossover is the platform-on-leg mode, whose
     phase dips through -180 deg only at the small excitations (1.5 % and up: the oil column at ~45 Hz,

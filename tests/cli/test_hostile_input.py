@@ -1,4 +1,4 @@
-"""Hostile input, property-based (issue 13, item 5): whatever a user hands the CLI (rig overrides, scenario
+"""Hostile input, property-based: whatever a user hands the CLI (rig overrides, scenario
 files, runway CSVs, sweep files, argv), the answer is a valid run or exactly one line `error: ...` on stderr
 with exit code 2: never a traceback, never a half-written output folder.
 

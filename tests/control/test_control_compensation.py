@@ -93,7 +93,7 @@ def test_pressure_feedback_is_a_first_order_high_pass(baseline):
 
 
 def test_velocity_compensation_lifts_the_loaded_plant_phase(baseline):
-    """Measured (issue 11, double-rod HLA, laminar by-pass): at 30 kN, 3 % valve, 0.88 Hz the plant F_z / d
+    """Measured (double-rod HLA, laminar by-pass): at 30 kN, 3 % valve, 0.88 Hz the plant F_z / d
     lags 42.6 deg with eq. (1) alone and 9.5 deg with the velocity compensation, and its gain doubles
     (6.5e4 -> 1.25e5 N per unit valve): the motion's flow no longer comes out of the force."""
     from elisa_twin.analysis.margins import Excitation, plant_frf

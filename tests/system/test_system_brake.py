@@ -1,4 +1,4 @@
-"""The E-brake in the loop (issue 4): engagement delay, braking to standstill, anti-skid on dry and wet,
+"""The E-brake in the loop: engagement delay, braking to standstill, anti-skid on dry and wet,
 lock-up without it."""
 
 from __future__ import annotations

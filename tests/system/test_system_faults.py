@@ -1,5 +1,5 @@
 """Faults as scenario data (faults.py) and the shipped fault scenarios: each asserts the physics of its
-fault against the healthy run (figures measured on the twin, issue 13 item 4)."""
+fault against the healthy run (figures measured on the twin, the fault and protection work)."""
 
 from __future__ import annotations
 

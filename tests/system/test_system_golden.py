@@ -5,7 +5,7 @@ of the physics or the parameters, with `pytest tests/system/test_system_golden.p
 say in the commit why the goldens moved. The summary records the package versions and the machine.
 
 The tolerances were checked across machines against goldens made on another machine than the one that
-found issue 13's failure (one Coulomb sign at touchdown flipped a base step apart, 15.7 kN in one
+found the failure (one Coulomb sign at touchdown flipped a base step apart, 15.7 kN in one
 sample): they passed there unchanged. The goldens were then regenerated on purpose when the E-brake's
 substep count went from 10 to 2 (a 3 mA change of the EMA currents at engagement, 5 N of clamp force);
 `test_golden_holds_when_the_last_bits_change` keeps checking that last-bit changes pass."""

@@ -1,6 +1,6 @@
 """Rig protections (protections.py) and the emergency sequence (sequencer.py): each monitor's logic on
 synthetic readings, then the shipped faults that a real iron bird's interlocks must catch, asserted on
-the physics (figures measured on the twin, issue 13 items 3-4), and healthy runs that must not trip."""
+the physics (figures measured on the twin, the fault and protection work), and healthy runs that must not trip."""
 
 from __future__ import annotations
 
