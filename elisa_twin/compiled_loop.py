@@ -24,33 +24,11 @@ Each base step k, in the order of `loop.py` (whose Python loop stays as the refe
 Every operation is the Python path's, in its order, on the same float64 values (no fastmath), so the
 two paths give bit-identical signals (tests/system/test_system_inner_loop.py).
 
-Why an @njit loop around mj_step1 / mj_step2, not a control callback (`mujoco.set_mjcb_control` with a
-numba @cfunc running the same physics inside `mj_step(m, d, nstep=n_ctrl)`). Measured with the
-prototypes (reference/prototypes/compiled-loop/, 2 shared cores): both run MuJoCo at its bare cost (bare
-mj_step 4.11 us/step, plant kernel in the callback 4.32, njit loop of ctypes mj_step1 + mj_step2 4.14;
-both bit-identical to Twin.run), so speed does not decide. The callback, though, is process-global (two
-twins, threads, an in-process sweep or a MuJoCo rollout in the same process would share it) and a cfunc
-binding one MjData's arrays by address cannot be cached by numba (1.7-5.5 s compile in every process).
-This loop takes the function addresses and the MjModel / MjData addresses as arguments: it is cached like
-every other kernel (`cache=True`), sets no global state (nothing to unset after a run) and serves any
-number of twins. Measured on this kernel (landing-dry-55, one call over 5000 steps, same process, loaded
-machine): 8.2 us/step against a bare mj_step of 6.3 with the brake idle, 13.2 against 6.9 while braking
-(the E-brake's RK4 substeps); returning to Python every 10 steps costs no more per step. Start-up: a cold
-numba cache compiles it in ~17 s on the first step (26 s from `import` to the first step, 12 s for the
-Python loop's kernels alone); from a warm cache 2.9 s (3.2 s for the Python loop).
-
-Caveats. MuJoCo's warning handler still reaches Python (the GIL is held); a MuJoCo *error* inside mj_step
-(none is expected for a model whose sizes are fixed at compile time) would end the process instead of
-raising, as the Python binding does. numba checks no bounds: a record row past the table raises an
-IndexError here instead. numba keys a cached function on its own file only, so after an edit of a kernel
-it calls (plant.py, test_article/, actuators/) it would run stale code: actuators/numba_cache.py keeps
-the whole cache in a folder named by a digest of all the sources, so an edit anywhere starts a fresh one;
-the bit-identity tests against the Python loop would catch a stale kernel too. The record columns are
-addressed by name in loop.py (PLANT_SIGNALS, _TICK_HELD, the IN_C_* slots) and passed in as indices.
-The arrays reach run_block as one table of their addresses and shapes (`array_table`, ARRAYS: one
-argument instead of 40, each of which numba would unbox at every call); the table holds no reference,
-so `loop.Twin._run_compiled` keeps the arrays for the run, and a component must not rebind one during
-it (as with the array arguments held for the run before, the kernel would go on with the old array).
+Why a loop around MuJoCo's C step and not a control callback, what it costs per step, its caveats (the GIL,
+numba's bounds and cache, the array table): docs/architecture.md. The record columns are addressed by name
+in loop.py (from signals.py) and passed in as indices; the arrays reach `run_block` as one table of their
+addresses and shapes (`array_table`), so `loop.Twin._run_compiled` keeps them alive for the run and a
+component must not rebind one during it.
 
 What runs here: both load actuators (electro-hydraulic, ideal), both brakes (E-brake, ideal), every
 fault kind (the HLA's act at the tick through hla.p and u_valve; ema_unpowered through the force

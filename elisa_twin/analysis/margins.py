@@ -29,21 +29,9 @@ closed-loop injection is sized for that) make them agree within 0.4 dB and 4 deg
 crossover at the calibrated baseline (tests/analysis). Gain and phase margins come from python-control on the FRD
 (`control.stability_margins`, spline-interpolated crossings).
 
-The level matters. At 30 kN the GM is nearly level-independent (25.2-26.1 dB for 0.5-6 % of valve:
-the oil-column resonance sets it), the PM is not: 82 deg at 1 %, 58 deg at 2 %, 52 deg at 3 %, 42 deg
-at 6 %. At 1 % (~450 N of force swing) the seal friction of the strut (3 % of the gas force, ~0.9 kN)
-and of the HLA (0.4 kN) is as large as the swing: the strut is mostly held and the plant is nearly type
-0 up to ~9 Hz (with the strut's seal friction set to 0 the PM at 1 % is 69 deg). From ~2 % the strut
-slides, the plant integrates over the soft gas spring (-40..-55 deg from 0.5 to 5 Hz) and the same
-integral loop has less phase. 1 % is kept as the R1 level, the analogue of a linearisation about the static
-point with the friction regularised; `loop_design.py` evaluates gains over several levels.
-
-Operating point: 30 kN by default (`DEFAULT_FORCE`), the mean of the closed-loop sine tests and near
-the 26.5 kN static load of the landing. With the baseline's double-rod HLA and laminar by-pass
-the plant is nearly the same at every mean (10 / 25 / 45 kN: GM 37.0 / 38.1 / 39.3 dB, PM 62 / 70 / 57
-deg); with the single-rod option (`hydraulics.cylinder.through_rod = false`, A1/A2 = 1.64) p1 - p2 crosses
-zero near 20 kN, where a turbulent by-pass's incremental conductance dQ/dp ~ 1/sqrt(|p1 - p2|) peaks
-and the small-signal plant turns high-pass — a degenerate point, not a representative one.
+The level (1 % of rated valve, `Excitation.amplitude`) and the operating point (30 kN, `DEFAULT_FORCE`)
+are chosen for reasons measured in docs/analyses.md (the seal frictions' describing function sets the
+phase margin at small levels; the single-rod option degenerates near 20 kN).
 
 `analyze_margins(rig, out_dir, force)` writes margins.json (the margins beside the paper's 25.6 dB /
 82.7 deg, the crossover frequencies, the operating point, the cross-check), open_loop.csv
