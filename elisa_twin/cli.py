@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import signal
 import sys
 import threading
@@ -31,6 +32,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from .errors import ArgumentParser, UserError
+from .paths import check_writable
 
 
 _Parser = ArgumentParser          # errors.ArgumentParser: a bad command line is one UserError line
@@ -257,7 +259,10 @@ def _cmd_plot(args) -> int:
             t0, t1 = (float(x) for x in args.t.split(","))
         except ValueError:
             raise UserError(f"expected T0,T1 in seconds, got {args.t!r}", file="--t") from None
+        if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
+            raise UserError(f"expected T0 < T1, got {args.t!r}", file="--t")
         t = (t0, t1)
+    check_writable(out)
     fig = run.plot(names, t=t)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
@@ -396,6 +401,10 @@ def main(argv: list[str] | None = None) -> int:
         return code
     except UserError as exc:
         print(f"error: {exc.one_line()}", file=sys.stderr)
+        return 2
+    except OSError as exc:              # a file or folder the system refused: the path and its reason, one line
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("error: interrupted; nothing was written", file=sys.stderr)

@@ -22,6 +22,23 @@ def mjcf_dir() -> Path:
     return folder
 
 
+def check_writable(path: str | Path, key: str = "--out") -> None:
+    """UserError unless `path` (a folder or file to be made) can be written: its nearest existing ancestor
+    must be a folder this process can create a file in. Nothing is created at `path` itself."""
+    import tempfile
+    p = Path(path).absolute()
+    parent = p if p.is_dir() else p.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise UserError(f"cannot write there ({parent} is not a folder)", file=str(path), key=key)
+    try:
+        with tempfile.NamedTemporaryFile(dir=parent, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        raise UserError(f"cannot write there ({exc.strerror or exc})", file=str(path), key=key) from None
+
+
 def shipped_names(folder: Path) -> list[str]:
     return sorted(p.stem for p in folder.glob("*.toml"))
 

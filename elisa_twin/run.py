@@ -8,6 +8,7 @@ from pathlib import Path
 from .errors import UserError
 from .inputs import Inputs, parse_set, resolve_inputs   # noqa: F401 - the run API's names
 from .loop import RunResult, Twin
+from .paths import check_writable
 from .outputs import machine_info, package_versions, summarize, write_run
 
 
@@ -88,6 +89,7 @@ def run_scenario(scenario_ref, out: Path, sets=None, duration=None, rerun=True, 
     if Path.cwd().resolve().is_relative_to(Path(out).resolve()):
         raise UserError("is the working folder or holds it: choose another --out", file=str(out))
     prepare_out_dir(Path(out))          # refuse a bad --out before spending time simulating
+    check_writable(out)
     twin, result, summary = simulate(inputs, duration, progress, live=live, inner_loop=inner_loop)
     summary.update(extra_summary or {})
     write_run(Path(out), result, summary, inputs.resolved, model=twin.model, rerun=rerun,

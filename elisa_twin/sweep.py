@@ -350,6 +350,8 @@ def sweep(path: str | Path, out: Path, workers: int | None = None, cluster: str 
     for sets in cases:
         resolve_inputs(scenario, sets)
 
+    from .paths import check_writable
+    check_writable(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "cases").mkdir(exist_ok=True)
     ids = [case_id(i, s) for i, s in enumerate(cases)]

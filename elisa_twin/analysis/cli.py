@@ -29,6 +29,7 @@ from pathlib import Path
 
 from ..errors import ArgumentParser, UserError
 from ..params import BENCH_FIXTURES
+from ..paths import check_writable
 
 
 _Parser = ArgumentParser          # errors.ArgumentParser: bad options are one UserError line
@@ -158,6 +159,7 @@ def main_analyze(argv: list[str]) -> int:
                        help="valve-command amplitude of the stepped sine (fraction of rated, default 0.01)")
         p.add_argument("--no-check", action="store_true", help="skip the closed-loop injection cross-check")
         a = p.parse_args(rest)
+        check_writable(a.out)
         force = _force(a.force or (0.0 if a.fixture in BENCH_FIXTURES else DEFAULT_FORCE), "--force")
         if not (0 < a.amplitude < 0.5):
             raise UserError("must be in (0, 0.5)", key="--amplitude")
@@ -188,6 +190,7 @@ def main_analyze(argv: list[str]) -> int:
                        help=f"rounds sharpening each amplitude's peak and -3 dB crossing (default {REFINE_ROUNDS}, "
                             "0 with --quick)")
         a = p.parse_args(rest)
+        check_writable(a.out)
         amps = parse_amplitudes(a.amplitudes)
         mean = _force(a.mean or (0.0 if a.fixture in BENCH_FIXTURES else DEFAULT_MEAN), "--mean")
         freqs = _freqs(a.freqs)
@@ -216,6 +219,7 @@ def main_analyze(argv: list[str]) -> int:
         p.add_argument("--pm-min", type=float, default=60.0, help="deg (default 60)")
         p.add_argument("--peak-max", type=float, default=1.0, help="dB, closed-loop peak (default 1)")
         a = p.parse_args(rest)
+        check_writable(a.out)
         force = _force(a.force, "--force")
         try:
             levels = [float(x) for x in a.levels.split(",") if x.strip()]
@@ -259,6 +263,7 @@ def main_analyze(argv: list[str]) -> int:
                             "(e.g. 0.05; default 'none': the paper's -3 dB criterion alone)")
         p.add_argument("--out", default="runs/capability")
         a = p.parse_args(rest)
+        check_writable(a.out)
         cl = _read_document(a.closed_loop, "closed_loop.json", ("amplitudes", "cases"))
         sat = _fraction_or_none(a.saturation_limit, "--saturation-limit")
         if not (math.isfinite(a.speed) and a.speed > 0):
@@ -294,6 +299,7 @@ def main_analyze(argv: list[str]) -> int:
         p.add_argument("--out", default="runs/envelope-runs")
         p.add_argument("--workers", type=int, default=2)
         a = p.parse_args(rest)
+        check_writable(a.out)
         cap = _read_document(a.capability, "capability.json", ("frequency_hz", "x0_max_m", "x0_m", "min_pitch_m", "speed_mps"))
         points = None
         if a.points:

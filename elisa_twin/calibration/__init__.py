@@ -16,6 +16,7 @@ import time
 from concurrent.futures import Executor
 from pathlib import Path
 
+from ..paths import check_writable
 from ..sweep import InProcessExecutor, _check_workers, _executor
 from . import methods
 from .evaluator import Evaluator
@@ -30,6 +31,7 @@ def calibrate(spec_path: str | Path, out: str | Path, workers: int | None = None
     _check_workers(workers)
     spec = load_spec(spec_path)
     out = Path(out)
+    check_writable(out)
     out.mkdir(parents=True, exist_ok=True)
     m = spec.method
     given = executor if executor is not None else (InProcessExecutor() if workers == 1 else None)

@@ -669,3 +669,39 @@ def test_a_folder_named_like_a_shipped_scenario_does_not_hide_it(tmp_path, monke
         resolve_data_file("./sine-5kN-2Hz", SCENARIOS_DIR, "scenario")
     (tmp_path / "my.toml").write_text("x = 1\n")
     assert resolve_data_file("my.toml", SCENARIOS_DIR, "scenario") == Path("my.toml")
+
+
+OUT_COMMANDS = {
+    "run": ["run", "sine-5kN-2Hz", "--duration", "0.2", "--no-rerun", "--out"],
+    "plot": ["plot", "RUN", "--out"],
+    "calibrate": ["calibrate", str(Path(__file__).resolve().parents[2] / "elisa_twin/data/calibrations/e-lisa-paper.toml"),
+                  "--out"],
+    "sweep": ["sweep", str(Path(__file__).resolve().parents[2] / "elisa_twin/data/sweeps/disks-x-mass.toml"), "--out"],
+    "margins": ["analyze", "margins", "--out"],
+    "closed-loop": ["analyze", "closed-loop", "--out"],
+}
+
+
+@pytest.mark.parametrize("name", OUT_COMMANDS)
+def test_an_output_place_that_cannot_be_written_is_one_line_before_any_work(name, tmp_path, capfd):
+    """--out under a regular file (as under a read-only or missing mount): exit 2, one line naming the path and
+    --out, refused before the command simulates anything, nothing created."""
+    (tmp_path / "afile").write_text("x")
+    bad = tmp_path / "afile" / "sub" / ("p.png" if name == "plot" else "out")
+    argv = [str(tmp_path / "run") if a == "RUN" else a for a in OUT_COMMANDS[name]] + [str(bad)]
+    if name == "plot":
+        assert main(["run", "sine-5kN-2Hz", "--duration", "0.2", "--no-rerun", "--quiet", "--out",
+                     str(tmp_path / "run")]) == 0
+        capfd.readouterr()
+    assert main(argv) == 2
+    err = capfd.readouterr().err
+    assert err.count("\n") == 1 and str(bad) in err and "--out" in err and "cannot write there" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == (["afile", "run"] if name == "plot" else ["afile"])
+
+
+def test_a_time_window_in_the_wrong_order_is_one_line(tmp_path, capfd):
+    assert main(["run", "sine-5kN-2Hz", "--duration", "0.2", "--no-rerun", "--quiet", "--out", str(tmp_path / "r")]) == 0
+    capfd.readouterr()
+    assert main(["plot", str(tmp_path / "r"), "--t", "2,1", "--out", str(tmp_path / "p.png")]) == 2
+    err = capfd.readouterr().err
+    assert err.count("\n") == 1 and "--t" in err and "T0 < T1" in err and not (tmp_path / "p.png").exists()
