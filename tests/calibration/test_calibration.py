@@ -327,3 +327,30 @@ def test_a_bad_timeseries_file_is_one_line(tmp_path, capsys, text, reason):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "m.csv" in err and reason in err
     assert not (tmp_path / "out").exists()
+
+
+def test_nsga2_warm_start_begins_with_the_earlier_best_points(tmp_path, fake):
+    """An NSGA-II run with `warm_start` evaluates first the start and the lowest-cost points of the earlier
+    folder (mapped into its own box), then a Latin hypercube; a key the earlier run did not free takes the
+    start, a value outside the bounds is clipped."""
+    calibrate(write_spec(tmp_path, method="nsga2", budget=48), tmp_path / "first", workers=1, progress=False)
+    earlier = [json.loads(line) for line in (tmp_path / "first" / "evaluations.jsonl").read_text().splitlines()]
+    cost = lambda r: sum(sum(v * v for v in res) for res in r["residuals"].values())   # noqa: E731
+    best = sorted(earlier, key=cost)[:5]
+    spec = write_spec(tmp_path, method="nsga2", budget=12, name="warm.toml")
+    spec.write_text(spec.read_text().replace("seed = 3\n", 'seed = 3\nwarm_start = ["first"]\n'))
+    from elisa_twin.calibration.methods import warm_points
+    s = load_spec(spec)
+    w = warm_points(s, s.method.warm_start, 5)
+    np.testing.assert_allclose(w, [np.clip(r["z"], 0, 1) for r in best], atol=1e-12)
+    calibrate(spec, tmp_path / "warm", workers=1, progress=False)
+    recs = [json.loads(line) for line in (tmp_path / "warm" / "evaluations.jsonl").read_text().splitlines()]
+    info = json.loads((tmp_path / "warm" / "result.json").read_text())
+    assert info["search"]["warm_start_points"] == 11
+    firsts = {tuple(np.round(r["z"], 9)) for r in recs}
+    assert all(tuple(np.round(z, 9)) in firsts for z in w)        # the earlier best points were evaluated
+    bad = write_spec(tmp_path, method="nsga2", name="bad.toml")
+    bad.write_text(bad.read_text().replace("seed = 3\n", 'seed = 3\nwarm_start = ["nowhere"]\n'))
+    with pytest.raises(UserError) as err:
+        load_spec(bad)
+    assert err.value.key == "method.warm_start.0" and "no evaluations.jsonl" in err.value.reason
