@@ -148,7 +148,11 @@ def _duration(text: str | None) -> float | None:
         return None
     try:
         text = text.strip()
-        duration = to_si(float(text) if text.replace(".", "", 1).isdigit() else text, "s")
+        try:
+            number = float(text)                       # a bare number: seconds ("5", "-1", "1e3")
+        except ValueError:
+            number = None
+        duration = to_si(number if number is not None else text, "s")
     except ValueError as exc:
         raise UserError(str(exc), file="--duration") from None
     if not duration > 0:
