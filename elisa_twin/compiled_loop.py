@@ -426,5 +426,4 @@ def run_block(begin, k, dt, arrays):
 
 def sensor_matrix(sensors) -> np.ndarray:
     """(n, 6) rows phi00 phi01 phi10 phi11 gam0 gam1 of control/sensors.py Sensor objects."""
-    return np.array([[s._phi[0, 0], s._phi[0, 1], s._phi[1, 0], s._phi[1, 1], s._gam[0], s._gam[1]]
-                     for s in sensors], dtype=np.float64)
+    return np.array([s.coefficients() for s in sensors], dtype=np.float64)

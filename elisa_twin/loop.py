@@ -394,7 +394,7 @@ class Twin:
         if ebrake:
             ema_states, stack_state, p_ema, p_stack, brk_out = (brake.ema_states, brake.stack_state, brake.brake.p_ema,
                                                                 brake.p_stack, brake.out)
-            io[C.IO_IDLE] = 1.0 if brake._idle else 0.0
+            io[C.IO_IDLE] = 1.0 if brake.idle else 0.0
             io[C.IO_I_OVER_DT] = brake.inertia_over_dt
         else:
             ema_states, stack_state, p_ema, p_stack, brk_out = (np.zeros((4, 1)), np.zeros(2), np.zeros((4, 1)),
@@ -442,7 +442,7 @@ class Twin:
                 else:
                     hla.force = float(io[C.IO_HLA_FORCE])
                 if ebrake:
-                    brake._idle = bool(io[C.IO_IDLE] != 0.0)
+                    brake.idle = bool(io[C.IO_IDLE] != 0.0)
                     brake.torque = float(io[C.IO_BRAKE_TORQUE])
                 else:
                     brake.torque = float(ctrl[i_brake])
@@ -462,9 +462,9 @@ class Twin:
             if ebrake:
                 io[C.IO_CLAMP_CMD] = brake.clamp_cmd
                 f_cmds[:] = brake.f_cmds
-                if brake._jammed:
+                if brake.jammed:
                     io[C.IO_JAMMED] = 1.0
-                    for i, frozen in brake._jammed.items():
+                    for i, frozen in brake.jammed.items():
                         jam[i] = 1
                         jam_frozen[i] = frozen
             else:

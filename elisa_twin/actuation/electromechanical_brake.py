@@ -66,16 +66,16 @@ class ElectromechanicalBrake:
         self.limited_ticks, self.first_limited, self.peak_demand = 0, None, 0.0
         self.torque = 0.0
         self.out[:] = 0.0
-        self._idle = True     # never commanded since reset: the rest state is an exact fixed point
-        self._jammed: dict[int, np.ndarray] = {}   # EMA index -> its frozen drive-train states (faults.py)
+        self.idle = True     # never commanded since reset: the rest state is an exact fixed point
+        self.jammed: dict[int, np.ndarray] = {}   # EMA index -> its frozen drive-train states (faults.py)
 
     def jam(self, i: int) -> None:
         """EMA i's drive train seizes now (faults.py ema_jammed): motor, gear and screw angles and the ram
         position held, their speeds 0 (states EMA_S_TH_M..EMA_S_V_RS, angle/speed pairs)."""
-        if i not in self._jammed:
+        if i not in self.jammed:
             frozen = self.ema_states[i, EMA_S_TH_M:EMA_S_V_RS + 1].copy()
             frozen[1::2] = 0.0
-            self._jammed[i] = frozen
+            self.jammed[i] = frozen
 
     def open_phase(self, i: int, phase: int) -> None:
         """Phase `phase` (0, 1, 2 = a, b, c) of EMA i's motor opens now (faults.py ema_phase_open; the
@@ -92,7 +92,7 @@ class ElectromechanicalBrake:
         cur[phase], cur[k], cur[l_] = 0.0, half, -half
 
     def _hold_jammed(self) -> None:
-        for i, frozen in self._jammed.items():
+        for i, frozen in self.jammed.items():
             self.ema_states[i, EMA_S_TH_M:EMA_S_V_RS + 1] = frozen
 
     def control(self, t: float, brake_cmd: float, meas) -> None:
@@ -105,19 +105,19 @@ class ElectromechanicalBrake:
         self.f_cmds = self.brake.force_commands(self.clamp_cmd, out=self.f_cmds)   # in place: once per period
 
     def step(self, dt: float, meas) -> float:
-        if self._idle:
+        if self.idle:
             if self.clamp_cmd == 0.0:
                 # EMAs at rest with no command stay exactly at rest; only the controllers' substep
                 # counter moves, so skipping the integration is exact (and saves ~0.1 ms per step)
                 self.ema_states[:, EMA_S_TICK] += self.n_sub
                 return 0.0
-            self._idle = False
-        if self._jammed:
+            self.idle = False
+        if self.jammed:
             self._hold_jammed()
         out = self.brake.step(self.ema_states, self.stack_state, self.f_cmds, dt, self.n_sub, self.out)
-        if self._jammed:
+        if self.jammed:
             self._hold_jammed()
-            for i in self._jammed:
+            for i in self.jammed:
                 out[BRK_O_SPEED + i] = 0.0          # the seized motor: the step's trial motion is undone
         self.torque = brake_torque_hold(out[BRK_O_FN], meas.wheel_speed, meas.wheel_other_torque,
                                         self.inertia_over_dt, self.p_stack)

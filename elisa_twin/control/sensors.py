@@ -48,6 +48,11 @@ class Sensor:
         self.y = value
         self.ydot = 0.0
 
+    def coefficients(self) -> tuple[float, float, float, float, float, float]:
+        """phi00, phi01, phi10, phi11, gam0, gam1 of `advance`'s exact discretisation (the compiled loop's copy)."""
+        phi, gam = self._phi, self._gam
+        return (float(phi[0, 0]), float(phi[0, 1]), float(phi[1, 0]), float(phi[1, 1]), float(gam[0]), float(gam[1]))
+
     def advance(self, x: float) -> None:
         """One base step with the physical quantity x held."""
         phi, gam = self._phi, self._gam
