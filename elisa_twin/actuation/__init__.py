@@ -1,22 +1,12 @@
-"""Actuator components behind the loop's small interfaces (docs/design.md §2 rule 3).
-
-A load actuator (the HLA with its rig controls) and a brake each offer:
-
-    reset()                                  -> None
-    control(t, ..., meas)                    at the controller period, result held
-    step(dt, meas) -> float                  every base step: force [N] or torque [N m]
-    SIGNALS: dict[name, unit]                extra signals it records, and
-    signal_values() -> tuple                 their values now, in that order
-
-`LoadActuator.control(t, force_cmd, z_ref, z_ref_rate, meas)` takes the force command and the
-position set of the modulating loop; `Brake.control(t, brake_cmd, meas)` the torque demand. The
-ideal components here are the characterization options; the electro-hydraulic HLA
-and the E-brake plug in behind the same calls.
+"""Actuator components behind the loop's two block interfaces (blocks.py: `LoadActuator`, `Brake`; docs/design.md
+§2 rule 3). The ideal components here are the characterization options; the electro-hydraulic HLA and the
+E-brake plug in behind the same calls; `make_load_actuator` / `make_brake` pick one by the rig's model key.
 """
 
 from __future__ import annotations
 
 from ..params import Rig
+from .blocks import Brake, LoadActuator
 from .electrohydraulic_hla import ElectroHydraulicHla
 from .electromechanical_brake import ElectromechanicalBrake
 from .ideal_brake import IdealBrake
@@ -39,4 +29,4 @@ def make_brake(rig: Rig):
     raise ValueError(f"unknown brake.model {rig.brake.model!r}")
 
 
-__all__ = ["ElectroHydraulicHla", "ElectromechanicalBrake", "IdealBrake", "IdealHla", "make_brake", "make_load_actuator"]
+__all__ = ["Brake", "LoadActuator", "ElectroHydraulicHla", "ElectromechanicalBrake", "IdealBrake", "IdealHla", "make_brake", "make_load_actuator"]

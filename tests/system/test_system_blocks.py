@@ -1,0 +1,34 @@
+"""Every actuator block the loop can be given satisfies its declared interface (actuation/blocks.py)."""
+
+from __future__ import annotations
+
+import pytest
+
+from elisa_twin.actuation import Brake, LoadActuator, make_brake, make_load_actuator
+from elisa_twin.params import load_rig
+
+
+@pytest.mark.parametrize("sets", [{}, {"hla.model": "ideal"}, {"brake.model": "ideal"}],
+                         ids=["electro-hydraulic HLA, E-brake", "ideal HLA", "ideal brake"])
+def test_the_blocks_satisfy_their_interfaces(sets):
+    rig = load_rig("baseline", sets)
+    hla, brake = make_load_actuator(rig, 3.5e3), make_brake(rig)
+    assert isinstance(hla, LoadActuator), type(hla).__name__
+    assert isinstance(brake, Brake), type(brake).__name__
+    assert len(hla.signal_values()) == len(hla.SIGNALS) and len(brake.signal_values()) == len(brake.SIGNALS)
+
+
+def test_an_object_missing_a_call_is_not_a_block():
+    class NoStep:
+        SIGNALS: dict = {}
+        torque = 0.0
+
+        def reset(self): ...
+
+        def control(self, t, brake_cmd, meas): ...
+
+        def limit_summary(self): ...
+
+        def signal_values(self): return ()
+
+    assert not isinstance(NoStep(), Brake)
