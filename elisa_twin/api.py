@@ -280,6 +280,11 @@ class Analysis:
         return self._figure()
 
 
+def _check_workers(n) -> None:
+    if not (isinstance(n, int) and n >= 1):
+        raise UserError("must be at least 1", key="--workers")
+
+
 def _analysis_rig(rig, set, fixture):  # noqa: A002
     sets = dict(set or {})
     if fixture != "free":
@@ -288,11 +293,16 @@ def _analysis_rig(rig, set, fixture):  # noqa: A002
 
 
 def margins(rig: str | Path = "baseline", *, set: dict | None = None, force: float | None = None,  # noqa: A002
-            fixture: str = "free", amplitude: float = 0.01, check: bool = True, out: str | Path = "runs/margins",
-            workers: int = 2) -> Analysis:
-    """Open-loop force-loop response and margins (Fig. 10, `analyze margins`); force [N] at the load
-    cell (default 30 kN on the leg, 0 on the locked fixture)."""
+            fixture: str = "free", amplitude: float | None = None, check: bool = True,
+            out: str | Path = "runs/margins", workers: int = 2) -> Analysis:
+    """Open-loop force-loop response and margins (Fig. 10, `analyze margins`, which calls this): force [N] at
+    the load cell (default margins.DEFAULT_FORCE on the leg, 0 on the locked and spring fixtures), amplitude:
+    the stepped sine's valve amplitude, a fraction of rated in (0, 0.5) (default margins.Excitation's)."""
     from .analysis.margins import DEFAULT_FORCE, Excitation, analyze_margins, open_loop_figure
+    amplitude = Excitation().amplitude if amplitude is None else float(amplitude)
+    if not 0 < amplitude < 0.5:
+        raise UserError("must be in (0, 0.5)", key="--amplitude")
+    _check_workers(workers)
     r = _analysis_rig(rig, set, fixture)
     force = (0.0 if fixture in BENCH_FIXTURES else DEFAULT_FORCE) if force is None else float(force)
     doc = analyze_margins(r, out, force=force, exc=Excitation(amplitude=amplitude), check=check, workers=workers)
@@ -304,15 +314,18 @@ def margins(rig: str | Path = "baseline", *, set: dict | None = None, force: flo
     return Analysis("margins", doc, Path(out), figure)
 
 
-def closed_loop(rig: str | Path = "baseline", *, set: dict | None = None, amplitudes=(5e3, 10e3, 20e3, 30e3, 40e3, 50e3),  # noqa: A002
+def closed_loop(rig: str | Path = "baseline", *, set: dict | None = None, amplitudes=None,  # noqa: A002
                 mean: float | None = None, freqs=None, fixture: str = "free", quick: bool = False,
                 out: str | Path = "runs/closed-loop", workers: int = 2, progress: bool = False,
                 refine: int | None = None) -> Analysis:
-    """Closed-loop sine tests against amplitude (Fig. 11, `analyze closed-loop`); mean [N] (default 30 kN
-    on the leg, 0 on the locked fixture), freqs [Hz] (default 0.2-30 Hz), refine: rounds sharpening each
+    """Closed-loop sine tests against amplitude (Fig. 11, `analyze closed-loop`, which calls this): amplitudes
+    [N] (default closed_loop.DEFAULT_AMPLITUDES), mean [N] (default closed_loop.DEFAULT_MEAN on the leg, 0 on
+    the locked and spring fixtures), freqs [Hz] (default 0.2-30 Hz), refine: rounds sharpening each
     amplitude's peak and -3 dB crossing (default closed_loop.REFINE_ROUNDS, 0 when quick)."""
-    from .analysis.closed_loop import (DEFAULT_MEAN, REFINE_ROUNDS, SineTest, analyze_closed_loop, closed_loop_figure,
-                                       default_freqs)
+    from .analysis.closed_loop import (DEFAULT_AMPLITUDES, DEFAULT_MEAN, REFINE_ROUNDS, SineTest, analyze_closed_loop,
+                                       closed_loop_figure, default_freqs)
+    _check_workers(workers)
+    amplitudes = DEFAULT_AMPLITUDES if amplitudes is None else amplitudes
     r = _analysis_rig(rig, set, fixture)
     mean = (0.0 if fixture in BENCH_FIXTURES else DEFAULT_MEAN) if mean is None else float(mean)
     test = SineTest.quick() if quick else SineTest()

@@ -28,7 +28,6 @@ import sys
 from pathlib import Path
 
 from ..errors import ArgumentParser, UserError
-from ..params import BENCH_FIXTURES
 from ..paths import check_writable
 
 
@@ -142,23 +141,21 @@ def _rig(a):
 
 
 def _analyze_margins(rest: list[str]) -> int:
-    """`elisa-twin analyze margins`: open-loop force-loop response and margins (Fig. 10)."""
-    from .margins import DEFAULT_FORCE, Excitation, analyze_margins
+    """`elisa-twin analyze margins`: open-loop force-loop response and margins (Fig. 10); api.margins."""
+    from .. import api
+    from ..inputs import parse_set
     p = _Parser(prog="elisa-twin analyze margins",
                 description="force-loop open-loop response and stability margins (paper Fig. 10)")
     _rig_options(p, "runs/margins")
-    p.add_argument("--force", help="operating point, N or with unit (default 30 kN; 0 on the locked fixture)")
-    p.add_argument("--amplitude", type=float, default=Excitation().amplitude,
+    p.add_argument("--force", help="operating point, N or with unit (default 30 kN; 0 on the locked and spring fixtures)")
+    p.add_argument("--amplitude", type=float, default=None,
                    help="valve-command amplitude of the stepped sine (fraction of rated, default 0.01)")
     p.add_argument("--no-check", action="store_true", help="skip the closed-loop injection cross-check")
     a = p.parse_args(rest)
     check_writable(a.out)
-    force = _force(a.force or (0.0 if a.fixture in BENCH_FIXTURES else DEFAULT_FORCE), "--force")
-    if not (0 < a.amplitude < 0.5):
-        raise UserError("must be in (0, 0.5)", key="--amplitude")
-    rig = _rig(a)
-    doc = analyze_margins(rig, Path(a.out), force=force, exc=Excitation(amplitude=a.amplitude),
-                          check=not a.no_check, workers=_workers(a.workers))
+    force = None if a.force is None else _force(a.force, "--force")
+    doc = api.margins(a.rig, set=parse_set(a.set or []), force=force, fixture=a.fixture, amplitude=a.amplitude,
+                      check=not a.no_check, out=Path(a.out), workers=_workers(a.workers)).doc
     print(f"wrote {a.out}/ (margins.json, open_loop.csv, open_loop.png)")
     print(f"  gain margin   {_fmt(doc['gain_margin_db'], 'dB')} at {_fmt(doc['phase_crossover_hz'], 'Hz')}"
           f"   (paper {doc['paper']['gain_margin_db']} dB)")
@@ -172,14 +169,16 @@ def _analyze_margins(rest: list[str]) -> int:
 
 
 def _analyze_closed_loop(rest: list[str]) -> int:
-    """`elisa-twin analyze closed-loop`: closed-loop sine tests vs amplitude (Fig. 11)."""
-    from .closed_loop import (DEFAULT_AMPLITUDES, DEFAULT_MEAN, REFINE_ROUNDS, SineTest, analyze_closed_loop,
-                              default_freqs)
+    """`elisa-twin analyze closed-loop`: closed-loop sine tests vs amplitude (Fig. 11); api.closed_loop."""
+    from .. import api
+    from ..inputs import parse_set
+    from .closed_loop import DEFAULT_AMPLITUDES, REFINE_ROUNDS
     p = _Parser(prog="elisa-twin analyze closed-loop",
                 description="closed-loop sine tests vs command amplitude (paper Fig. 11)")
     _rig_options(p, "runs/closed-loop")
-    p.add_argument("--amplitudes", default=",".join(f"{a / 1e3:g}" for a in DEFAULT_AMPLITUDES) + "kN")
-    p.add_argument("--mean", help="mean force, N or with unit (default 30 kN; 0 on the locked fixture)")
+    p.add_argument("--amplitudes", help="comma list, N or with a unit (default "
+                   + ",".join(f"{a / 1e3:g}" for a in DEFAULT_AMPLITUDES) + "kN)")
+    p.add_argument("--mean", help="mean force, N or with unit (default 30 kN; 0 on the locked and spring fixtures)")
     p.add_argument("--freqs", help="comma list of frequencies in Hz (default 0.2-30 Hz, 7 per decade)")
     p.add_argument("--quick", action="store_true", help="1 settling + 2 analysed periods (rough look), no refinement")
     p.add_argument("--refine", type=int, default=None,
@@ -187,16 +186,14 @@ def _analyze_closed_loop(rest: list[str]) -> int:
                         "0 with --quick)")
     a = p.parse_args(rest)
     check_writable(a.out)
-    amps = parse_amplitudes(a.amplitudes)
-    mean = _force(a.mean or (0.0 if a.fixture in BENCH_FIXTURES else DEFAULT_MEAN), "--mean")
-    freqs = _freqs(a.freqs)
-    test = SineTest.quick() if a.quick else SineTest()
-    rig = _rig(a)
-    refine = a.refine if a.refine is not None else (0 if a.quick else REFINE_ROUNDS)
-    doc = analyze_closed_loop(rig, Path(a.out), amps, mean, freqs if freqs else default_freqs(), test,
-                              _workers(a.workers), refine=refine)
-    print(f"wrote {a.out}/ (closed_loop.json, closed_loop.csv, closed_loop.png), mean {mean / 1e3:g} kN, "
-          f"{rig.platform.fixture} fixture")
+    amps = None if a.amplitudes is None else parse_amplitudes(a.amplitudes)
+    mean = None if a.mean is None else _force(a.mean, "--mean")
+    res = api.closed_loop(a.rig, set=parse_set(a.set or []), amplitudes=amps, mean=mean, freqs=_freqs(a.freqs),
+                          fixture=a.fixture, quick=a.quick, out=Path(a.out), workers=_workers(a.workers),
+                          progress=True, refine=a.refine)
+    doc = res.doc
+    print(f"wrote {a.out}/ (closed_loop.json, closed_loop.csv, closed_loop.png), mean {doc['mean_n'] / 1e3:g} kN, "
+          f"{a.fixture} fixture")
     for s in doc["amplitudes"]:
         bw = "n/a" if s["bandwidth_hz"] is None else f"{s['bandwidth_hz']:.2f} Hz"
         print(f"  ±{s['amplitude_n'] / 1e3:5.1f} kN  -3 dB bandwidth {bw:>9}  peak {s['peak_gain_db']:+.2f} dB "
