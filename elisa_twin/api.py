@@ -280,11 +280,6 @@ class Analysis:
         return self._figure()
 
 
-def _check_workers(n) -> None:
-    if not (isinstance(n, int) and n >= 1):
-        raise UserError("must be at least 1", key="--workers")
-
-
 def _analysis_rig(rig, set, fixture):  # noqa: A002
     sets = dict(set or {})
     if fixture != "free":
@@ -302,6 +297,7 @@ def margins(rig: str | Path = "baseline", *, set: dict | None = None, force: flo
     amplitude = Excitation().amplitude if amplitude is None else float(amplitude)
     if not 0 < amplitude < 0.5:
         raise UserError("must be in (0, 0.5)", key="--amplitude")
+    from .sweep import _check_workers
     _check_workers(workers)
     r = _analysis_rig(rig, set, fixture)
     force = (0.0 if fixture in BENCH_FIXTURES else DEFAULT_FORCE) if force is None else float(force)
@@ -324,6 +320,7 @@ def closed_loop(rig: str | Path = "baseline", *, set: dict | None = None, amplit
     amplitude's peak and -3 dB crossing (default closed_loop.REFINE_ROUNDS, 0 when quick)."""
     from .analysis.closed_loop import (DEFAULT_AMPLITUDES, DEFAULT_MEAN, REFINE_ROUNDS, SineTest, analyze_closed_loop,
                                        closed_loop_figure, default_freqs)
+    from .sweep import _check_workers
     _check_workers(workers)
     amplitudes = DEFAULT_AMPLITUDES if amplitudes is None else amplitudes
     r = _analysis_rig(rig, set, fixture)

@@ -123,7 +123,8 @@ _SIGNALS = (
 
 #: every signal by name, in record order
 REGISTRY: dict[str, Signal] = {s.name: s for s in _SIGNALS}
-assert len(REGISTRY) == len(_SIGNALS), "a signal declared twice"
+if len(REGISTRY) != len(_SIGNALS):
+    raise RuntimeError("signals.py: a signal declared twice")
 
 #: the default views (the recording's overview stack and `Run.plot`): (view name, signals in plot order)
 VIEWS: tuple[tuple[str, tuple[str, ...]], ...] = (

@@ -80,6 +80,13 @@ def _freqs(text: str | None):
     return sorted(f)
 
 
+def _parse(p: argparse.ArgumentParser, rest: list[str]):
+    """An analysis' options, its --out checked writable before any work."""
+    a = p.parse_args(rest)
+    check_writable(a.out)
+    return a
+
+
 def _workers(n: int) -> int:
     if n < 1:
         raise UserError("must be at least 1", key="--workers")
@@ -151,8 +158,7 @@ def _analyze_margins(rest: list[str]) -> int:
     p.add_argument("--amplitude", type=float, default=None,
                    help="valve-command amplitude of the stepped sine (fraction of rated, default 0.01)")
     p.add_argument("--no-check", action="store_true", help="skip the closed-loop injection cross-check")
-    a = p.parse_args(rest)
-    check_writable(a.out)
+    a = _parse(p, rest)
     force = None if a.force is None else _force(a.force, "--force")
     doc = api.margins(a.rig, set=parse_set(a.set or []), force=force, fixture=a.fixture, amplitude=a.amplitude,
                       check=not a.no_check, out=Path(a.out), workers=_workers(a.workers)).doc
@@ -184,8 +190,7 @@ def _analyze_closed_loop(rest: list[str]) -> int:
     p.add_argument("--refine", type=int, default=None,
                    help=f"rounds sharpening each amplitude's peak and -3 dB crossing (default {REFINE_ROUNDS}, "
                         "0 with --quick)")
-    a = p.parse_args(rest)
-    check_writable(a.out)
+    a = _parse(p, rest)
     amps = None if a.amplitudes is None else parse_amplitudes(a.amplitudes)
     mean = None if a.mean is None else _force(a.mean, "--mean")
     res = api.closed_loop(a.rig, set=parse_set(a.set or []), amplitudes=amps, mean=mean, freqs=_freqs(a.freqs),
@@ -214,8 +219,7 @@ def _analyze_loop_design(rest: list[str]) -> int:
     p.add_argument("--gm-min", type=float, default=PAPER_GAIN_MARGIN_DB, help="dB (default the paper's 25.6)")
     p.add_argument("--pm-min", type=float, default=60.0, help="deg (default 60)")
     p.add_argument("--peak-max", type=float, default=1.0, help="dB, closed-loop peak (default 1)")
-    a = p.parse_args(rest)
-    check_writable(a.out)
+    a = _parse(p, rest)
     force = _force(a.force, "--force")
     try:
         levels = [float(x) for x in a.levels.split(",") if x.strip()]
@@ -260,8 +264,7 @@ def _analyze_capability(rest: list[str]) -> int:
                    help="a test with the valve saturated more than this fraction of its time does not pass "
                         "(e.g. 0.05; default 'none': the paper's -3 dB criterion alone)")
     p.add_argument("--out", default="runs/capability")
-    a = p.parse_args(rest)
-    check_writable(a.out)
+    a = _parse(p, rest)
     cl = _read_document(a.closed_loop, "closed_loop.json", ("amplitudes", "cases"))
     sat = _fraction_or_none(a.saturation_limit, "--saturation-limit")
     if not (math.isfinite(a.speed) and a.speed > 0):
@@ -299,8 +302,7 @@ def _analyze_envelope_runs(rest: list[str]) -> int:
                         "reaches the steady state the envelope's demand assumes")
     p.add_argument("--out", default="runs/envelope-runs")
     p.add_argument("--workers", type=int, default=2)
-    a = p.parse_args(rest)
-    check_writable(a.out)
+    a = _parse(p, rest)
     cap = _read_document(a.capability, "capability.json", ("frequency_hz", "x0_max_m", "x0_m", "min_pitch_m", "speed_mps"))
     points = None
     if a.points:

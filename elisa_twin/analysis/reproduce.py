@@ -49,7 +49,6 @@ import math
 import shlex
 import subprocess
 import sys
-import tempfile
 import time
 from datetime import datetime, timezone
 from pathlib import Path
@@ -58,6 +57,7 @@ from ..errors import UserError
 from . import paper_results as P
 from .capability import SATURATION_LIMIT
 from ..params import BENCH_FIXTURES
+from ..paths import check_writable
 from .report import (FAIL, Row, comparison_table, failed_rows, not_run_row, readme_table, replace_between_markers,
                      report_json, report_markdown, results_table)
 
@@ -137,12 +137,8 @@ def prepare_out(out: Path) -> None:
     if out.is_dir() and any(out.iterdir()) and not (out / "report.json").is_file():
         raise UserError("exists, is not empty and is not a previous reproduce folder (no report.json); choose "
                         "another --out", file=str(out))
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=out, prefix=".write-test-"):
-            pass
-    except OSError as exc:
-        raise UserError(f"cannot write there ({exc.strerror or exc})", file=str(out)) from None
+    check_writable(out)
+    out.mkdir(parents=True, exist_ok=True)
 
 
 def readme_path() -> Path:

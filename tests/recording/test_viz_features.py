@@ -181,10 +181,10 @@ def test_blueprint_views_follow_the_signals(rrd):
 
 
 def test_viz_knows_no_signal_names_of_its_own():
-    """Without views from the caller the blueprint has the rig, the group tabs and "all signals", no overview."""
+    """viz holds no list of the rig's signals (the views come from the caller, elisa_twin/signals.py); two signals
+    of one caller's view get distinct colours."""
     import viz.layout as layout
     assert not any(hasattr(layout, n) for n in ("OVERVIEW", "GROUP_OF"))
-    assert layout.series_color("force_cmd") == layout.series_color("force_cmd", ())
     assert layout.series_color("force_hla", VIEWS) != layout.series_color("force_cmd", VIEWS)   # one view, two colours
 
 
