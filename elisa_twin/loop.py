@@ -17,19 +17,20 @@ multiples of it, checked when the twin is built. Each base step:
 
     1. mj_step1                 kinematics at time t
     2. plant kernel             tire, shock absorber, rolling resistance -> actuator controls
-    3. measurements             sensors read the state at t
-    4. controller tick          (every n_ctrl steps) sequencer, actuator control, protections (a trip
-                                starts the emergency sequence), brake control, drum drive
-    5. actuators                load actuator force, brake torque, motor torque -> controls
+    3. controller tick          (every n_ctrl steps) the RT computer's readings (measurements.py),
+                                sequencer, actuator control, protections (a trip starts the emergency
+                                sequence), brake control, drum drive
+    4. blocks                   each block's kernel (kernels.py): load actuator force, brake torque;
+                                the motor torque -> controls
     6. record                   (every n_rec steps) one row of signals, poses every n_pose steps
     7. mj_step2                 integrate to t + dt
 
 Two implementations of that loop give the same signals bit for bit (tests/system/test_system_inner_loop.py):
 `Twin.run`'s Python loop below, the reference (`Twin(..., inner_loop="python")`), and the compiled inner
-loop (compiled_loop.py, the default): steps 1-3 and 5-7 of every base step in one numba call around
-MuJoCo's C mj_step1 / mj_step2, back in Python only for step 4, once per controller period
-(`Twin._run_compiled`). Why a compiled loop around the C step and not a MuJoCo control callback, and
-what falls back to the Python loop, is in compiled_loop.py.
+loop (compiled_loop.py, the default): steps 1-2 and 4-7 of every base step in one numba call around
+MuJoCo's C mj_step1 / mj_step2, back in Python only for step 3, once per controller period
+(`Twin._run_compiled`). Both call the same block kernels and record functions; a block without a kernel
+runs in the Python loop only (`Twin.compiled_loop_unsupported`).
 
 A run is prepared (`_prepare`: initial state, blocks reset, buffers), advanced (`_python_steps` or the
 compiled loop) and collected (`_collect`). `Twin.reset` / `step` / `advance_to` / `set_input` /
@@ -52,6 +53,7 @@ from .actuation import make_brake, make_load_actuator
 from .control.antiskid import Antiskid
 from .drum_drive import DrumDrive
 from .errors import UserError
+from .kernels import kernel_of
 from .measurements import Measurements
 from .mujoco_rig import MOVING_BODIES, RigAdapter, build_model
 from .params import BENCH_FIXTURES, Rig
@@ -74,7 +76,6 @@ PLANT_SIGNALS = {s.name: getattr(P, s.plant_output) for s in SIG.REGISTRY.values
 _PLANT_COLS = np.array([(_COL[name], o) for name, o in PLANT_SIGNALS.items()], dtype=np.int64)
 #: the loop's own signals set at the controller tick and held between ticks, in the order of the tick's values
 _TICK_HELD = tuple(n for n in SIGNALS if SIG.REGISTRY[n].block == SIG.LOOP and SIG.REGISTRY[n].rate == "tick")
-_TICK_HELD_COLS = [_COL[name] for name in _TICK_HELD]
 
 
 def shock_absorber_params(rig: Rig) -> ShockAbsorberParams:
@@ -162,10 +163,10 @@ class Twin:
     """One rig and one scenario, built and checked; `run()` simulates and returns the signals.
 
     `inner_loop` chooses how the base steps between two controller ticks run: in compiled code
-    (compiled_loop.py: plant kernel, HLA sensors and hydraulics, E-brake, recording around MuJoCo's C
-    step, Python once per controller period) or in the Python loop below (the reference: both give
-    the same signals bit for bit). "auto" takes the compiled loop unless a load actuator or brake is not
-    one of the four classes it knows (`compiled_loop_unsupported`), then the Python loop."""
+    (compiled_loop.py: plant kernel, the blocks' kernels, recording around MuJoCo's C step, Python once
+    per controller period) or in the Python loop below (the reference: both give the same signals bit
+    for bit). "auto" takes the compiled loop unless a load actuator or brake has no kernel
+    (`compiled_loop_unsupported`), then the Python loop."""
 
     def __init__(self, rig: Rig, scenario: Scenario, inner_loop: str = "auto"):
         if inner_loop not in INNER_LOOPS:
@@ -213,12 +214,11 @@ class Twin:
         self._session: _Session | None = None          # the stepped run (reset)
 
     def compiled_loop_unsupported(self) -> str | None:
-        """Why the compiled inner loop cannot run this twin (None: it can)."""
-        from .actuation import ElectroHydraulicHla, ElectromechanicalBrake, IdealBrake, IdealHla
-        if type(self.hla) not in (ElectroHydraulicHla, IdealHla):
-            return f"load actuator {type(self.hla).__name__} is not one the compiled loop knows"
-        if type(self.brake) not in (ElectromechanicalBrake, IdealBrake):
-            return f"brake {type(self.brake).__name__} is not one the compiled loop knows"
+        """Why the compiled inner loop cannot run this twin (None: it can): a block without a kernel
+        (kernels.kernel_of: not a KernelBlock, or one whose base step is overridden in Python)."""
+        for what, block in (("load actuator", self.hla), ("brake", self.brake)):
+            if kernel_of(block) is None:
+                return f"{what} {type(block).__name__} has no kernel the compiled loop can run (kernels.py)"
         return None
 
     def uses_compiled_loop(self) -> bool:
@@ -303,7 +303,7 @@ class Twin:
                 "rod_slide": q_rod, "cylinder_mount": q_cyl}
 
     def _controller_tick(self, t: float, meas) -> float:
-        """Step 4 of the module docstring, the same in both inner loops: sequencer, fault onsets, actuator
+        """Step 3 of the module docstring, the same in both inner loops: sequencer, fault onsets, actuator
         control, protections (a trip starts the emergency sequence), brake control behind the anti-skid,
         drum drive, the faults that act on the commands. Returns the drum motor torque [N m]."""
         seq, faults, prot, hla, brake, cmd = self.sequencer, self.faults, self.protections, self.hla, self.brake, self.sequencer.out
@@ -324,7 +324,7 @@ class Twin:
         motor_torque = self.drive.step(t, cmd.drum_target, cmd.drum_engaged, meas)
         if faults.count:
             if faults.active("ema_unpowered"):     # check_models: only with the E-brake
-                brake.f_cmds = faults.ema_commands(brake.f_cmds.copy())
+                faults.ema_commands(brake.f_cmds)        # in place: the unpowered EMAs get 0
             if faults.active("ema_jammed"):
                 for i in faults.jammed_emas():
                     brake.jam(i)
@@ -345,145 +345,79 @@ class Twin:
             extra["brake_clamp_limited"] = limited
         return extra
 
-    def _tick_held_values(self, motor_torque: float) -> list:
-        """The values of _TICK_HELD, set at the tick and recorded until the next one."""
+    def _held_values(self, s: _Session, motor_torque: float) -> list:
+        """The record's tick-rate columns (s.held_cols, signals.py rate "tick"), in column order: the loop's,
+        the load actuator's, the brake's, the aircraft model's; set at the tick, held until the next."""
         cmd, prot = self.sequencer.out, self.protections
-        return [cmd.phase, cmd.force_cmd, cmd.brake_cmd, cmd.z_ref, motor_torque, self.antiskid.factor,
-                self.faults.count, prot.code if prot is not None else 0]
+        loop = dict(phase=cmd.phase, force_cmd=cmd.force_cmd, brake_cmd=cmd.brake_cmd, z_ref=cmd.z_ref,
+                    drum_motor_torque=motor_torque, antiskid_cmd=self.antiskid.factor, fault_active=self.faults.count,
+                    protection_trip=prot.code if prot is not None else 0)
+        vals = [loop[name] for name in _TICK_HELD]
+        vals += self.hla.tick_signal_values()
+        vals += self.brake.tick_signal_values()
+        if s.gen_index:
+            gen_vals = self.generator.signal_values()
+            vals += gen_vals if s.gen_all else [gen_vals[i] for i in s.gen_index]
+        return vals
 
-    def _run_compiled(self, n_steps, meas, out, rig_p, plant_state, rows, pos, quat, pose_t, body_ids, c_hla, c_brake, c_gen,
-                      gen_index, emit, bar, sent_rows, block_rows) -> tuple[int, int, int]:
-        """`run`'s base steps in compiled_loop.run_block, Python only for the controller tick (the same
-        calls as the Python loop's, in its order); returns (k, rows recorded, pose rows recorded)."""
+    def _compiled_arrays(self, s: _Session) -> None:
+        """The compiled loop's arrays for the run of session s and their table (compiled_loop.ARRAYS; s
+        keeps them alive for the run)."""
         from . import compiled_loop as C
-        from .actuation import ElectroHydraulicHla, ElectromechanicalBrake
-        sc, m, d, a, dt = self.scenario, self.model, self.data, self.adapter, self.dt
-        hla, brake, seq, gen, cmd = self.hla, self.brake, self.sequencer, self.generator, self.sequencer.out
-        ehla = type(hla) is ElectroHydraulicHla
-        ebrake = type(brake) is ElectromechanicalBrake
-        n_hla, n_brake = len(hla.SIGNALS), len(brake.SIGNALS)
-
+        m, d, a = self.model, self.data, self.adapter
         ints = np.zeros(C.IN_N, dtype=np.int64)
-        ints[C.IN_N_STEPS], ints[C.IN_N_CTRL], ints[C.IN_N_REC], ints[C.IN_N_POSE] = n_steps, self.n_ctrl, self.n_rec, self.n_pose
-        ints[C.IN_HLA_KIND] = C.HLA_ELECTROHYDRAULIC if ehla else C.HLA_IDEAL
-        ints[C.IN_HLA_NSUB] = hla.n_sub if ehla else 0
-        ints[C.IN_BRAKE_KIND] = C.BRAKE_ELECTROMECHANICAL if ebrake else C.BRAKE_IDEAL
-        ints[C.IN_BRAKE_NSUB] = brake.n_sub if ebrake else 0
+        ints[C.IN_N_STEPS], ints[C.IN_N_CTRL], ints[C.IN_N_REC], ints[C.IN_N_POSE] = s.n_steps, self.n_ctrl, self.n_rec, self.n_pose
         ints[C.IN_SLIP_TENDON], ints[C.IN_SLIP_WRAP] = a.tire_slip_tendon, a.tire_slip_wrap
-        ints[C.IN_C_JOINT] = _COL["q_cylinder_mount"]
+        ints[C.IN_C_JOINT], ints[C.IN_FLY_QADR] = _COL["q_cylinder_mount"], a.flywheel_qpos
         ints[C.IN_C_TIME], ints[C.IN_C_FORCE_HLA], ints[C.IN_C_BRAKE_TORQUE] = (_COL["time"], _COL["force_hla"],
                                                                                _COL["brake_torque"])
-        ints[C.IN_FLY_QADR] = a.flywheel_qpos
-        ints[C.IN_C_HLA], ints[C.IN_N_HLA], ints[C.IN_C_BRAKE], ints[C.IN_N_BRAKE] = c_hla, n_hla, c_brake, n_brake
-        io = np.zeros(C.IO_N)
-        io[C.IO_C_W] = self.rig.wheel.bearing_damping
-        if ehla:
-            sensors = (hla.load_cell, hla.lvdt, hla.p1_sensor, hla.p2_sensor)
-            sens_p = C.sensor_matrix(sensors)
-            sens = np.array([[s.y, s.ydot] for s in sensors])
-            hla_state, hla_p, hla_out = hla.state, hla.p, hla.out
-        else:
-            sensors = ()
-            sens_p, sens, hla_state, hla_p, hla_out = (np.zeros((0, 6)), np.zeros((0, 2)), np.zeros(0),
-                                                       np.zeros(0), np.zeros(0))
-            io[C.IO_HLA_FORCE] = hla.force
-            io[C.IO_HLA_DECAY] = -1.0 if hla.tau <= 0 else math.exp(-dt / hla.tau)
-        f_cmds = np.zeros(4)
-        jam = np.zeros(4, dtype=np.int64)
-        jam_frozen = np.zeros((4, 8))
-        if ebrake:
-            ema_states, stack_state, p_ema, p_stack, brk_out = (brake.ema_states, brake.stack_state, brake.brake.p_ema,
-                                                                brake.p_stack, brake.out)
-            io[C.IO_IDLE] = 1.0 if brake.idle else 0.0
-            io[C.IO_I_OVER_DT] = brake.inertia_over_dt
-        else:
-            ema_states, stack_state, p_ema, p_stack, brk_out = (np.zeros((4, 1)), np.zeros(2), np.zeros((4, 1)),
-                                                                np.zeros(1), np.zeros(20))
-            io[C.IO_BRAKE_OMEGA_S] = brake.p.speed_regularization
-        # the record columns held between ticks (the rest are written by the compiled steps)
-        held = [i for i, name in enumerate(self.signal_units) if SIG.REGISTRY[name].rate == "tick"]
-        held_cols = np.array(held, dtype=np.int64)
-        held_vals = np.zeros(len(held))
-        counters = np.zeros(C.CN_N, dtype=np.int64)
-        step_fns = np.array(C.mj_step_addresses(), dtype=np.int64)
-        mj_addr = np.array([m._address, d._address], dtype=np.int64)
-        arrays = dict(step_fns=step_fns, mj_addr=mj_addr, ints=ints, io=io, qpos=d.qpos, qvel=d.qvel, ctrl=d.ctrl,
-                      qadr=a.qpos_adr, vadr=a.dof_adr, cadr=a.ctrl_adr, tendon_damping=m.tendon_damping,
-                      dof_damping=m.dof_damping, wrap_prm=m.wrap_prm, rig_p=rig_p, sa_p=self.sa_p,
-                      tire_p=self.tire_p, plant_state=plant_state, out=out,
-                      plant_cols=_PLANT_COLS, sens_p=sens_p, sens=sens, hla_state=hla_state, hla_p=hla_p,
-                      hla_out=hla_out, ema_states=ema_states, stack_state=stack_state, f_cmds=f_cmds, p_ema=p_ema,
-                      p_stack=p_stack, brk_out=brk_out, jam=jam, jam_frozen=jam_frozen, rows=rows,
-                      held_cols=held_cols, held_vals=held_vals, xpos=d.xpos, xquat=d.xquat, body_ids=body_ids,
-                      pos=pos, quat=quat, pose_t=pose_t, counters=counters)
-        table = C.array_table(arrays)                  # `arrays` keeps them alive for the run
-        c_w = self.rig.wheel.bearing_damping
-        ctrl, i_brake = d.ctrl, int(a.ctrl_adr[P.A_BRAKE])
+        blocks = C.block_table((self.hla, self.brake), (a.ctrl_adr[P.A_HLA], a.ctrl_adr[P.A_BRAKE]),
+                               (s.c_hla, s.c_brake))
+        s.io, s.counters = np.zeros(C.IO_N), np.zeros(C.CN_N, dtype=np.int64)
+        s.arrays = dict(step_fns=np.array(C.mj_step_addresses(), dtype=np.int64),
+                        mj_addr=np.array([m._address, d._address], dtype=np.int64), ints=ints, io=s.io,
+                        qpos=d.qpos, qvel=d.qvel, ctrl=d.ctrl, qadr=a.qpos_adr, vadr=a.dof_adr, cadr=a.ctrl_adr,
+                        tendon_damping=m.tendon_damping, dof_damping=m.dof_damping, wrap_prm=m.wrap_prm,
+                        rig_p=s.rig_p, sa_p=self.sa_p, tire_p=self.tire_p, plant_state=s.plant_state, out=s.out,
+                        plant_cols=_PLANT_COLS, blocks=blocks, rows=s.rows, held_cols=s.held_cols,
+                        held_vals=s.held_vals, xpos=d.xpos, xquat=d.xquat, body_ids=s.body_ids, pos=s.pos,
+                        quat=s.quat, pose_t=s.pose_t, counters=s.counters)
+        s.table = C.array_table(s.arrays)
+
+    def _run_compiled(self, s: _Session) -> None:
+        """`run`'s base steps in compiled_loop.run_block, Python only for the controller tick (the same
+        calls as the Python loop's, in its order)."""
+        from . import compiled_loop as C
+        self._compiled_arrays(s)
+        dt, io, counters, rows, meas, out = self.dt, s.io, s.counters, s.rows, s.meas, s.out
+        seq, cmd, hla = self.sequencer, self.sequencer.out, self.hla
+        end_when_done = self.scenario.end_when_done
         pose_every = self.n_pose // self.n_rec
-        motor_torque = 0.0
-        gen_all = gen_index == list(range(len(GENERATOR_SIGNALS)))    # every generator signal, in order
         clock = time.perf_counter
         t_block = clock()
-        k = C.run_block(True, 0, dt, table)
+        k = C.run_block(True, 0, dt, s.table)
         in_blocks = clock() - t_block                   # wall time of the compiled steps (bench.py)
         while True:
             row, prow, status = counters.tolist()
-            if emit is not None:
-                while row - sent_rows() >= block_rows:
-                    upto = sent_rows() + block_rows
-                    emit(upto, -(-upto // pose_every))
-            if row and bar.enabled:
-                bar.update(float(rows[row - 1, 0]), PHASE_NAMES[cmd.phase])
-            if k > 0:                                   # the compiled steps' state, where Python reads it
-                for s, (y, yd) in zip(sensors, sens.tolist()):
-                    s.y, s.ydot = y, yd
-                if ehla:
-                    hla.force = float(hla_out[C.OUT_FORCE])
-                else:
-                    hla.force = float(io[C.IO_HLA_FORCE])
-                if ebrake:
-                    brake.idle = bool(io[C.IO_IDLE] != 0.0)
-                    brake.torque = float(io[C.IO_BRAKE_TORQUE])
-                else:
-                    brake.torque = float(ctrl[i_brake])
+            if s.on_block is not None:
+                while row - s.sent >= s.block_rows:
+                    upto = s.sent + s.block_rows
+                    self._emit(s, upto, -(-upto // pose_every))
+            if row and s.bar.enabled:
+                s.bar.update(float(rows[row - 1, 0]), PHASE_NAMES[cmd.phase])
             if status != C.TICK:
                 break
             t = k * dt                                   # the controller tick, as in the Python loop
-            o = out.tolist()                             # the plant's outputs at step k (floats)
-            meas.read_base_step(o, c_w)
-            meas.read_tick(t, o, hla.force)
+            meas.read_tick(t, out.tolist(), hla.force)   # the plant's outputs at step k (floats)
             motor_torque = self._controller_tick(t, meas)
-            # the held commands and record values for the compiled steps up to the next tick
-            io[C.IO_MOTOR] = motor_torque
-            if ehla:
-                io[C.IO_U_VALVE] = hla.u_valve
-            else:
-                io[C.IO_HLA_TARGET] = hla.target
-            if ebrake:
-                io[C.IO_CLAMP_CMD] = brake.clamp_cmd
-                f_cmds[:] = brake.f_cmds
-                if brake.jammed:
-                    io[C.IO_JAMMED] = 1.0
-                    for i, frozen in brake.jammed.items():
-                        jam[i] = 1
-                        jam_frozen[i] = frozen
-            else:
-                io[C.IO_BRAKE_CMD] = brake.cmd
-            vals = self._tick_held_values(motor_torque)
-            if n_hla:
-                vals += hla.tick_signal_values()         # the first four are the compiled steps'
-            if n_brake:
-                vals.append(brake.clamp_cmd)
-            if gen_index:
-                gen_vals = gen.signal_values()
-                vals += gen_vals if gen_all else [gen_vals[i] for i in gen_index]
-            held_vals[:] = vals
-            io[C.IO_STOP] = 1.0 if sc.end_when_done and (cmd.phase == DONE or seq.halted) else 0.0
+            io[C.IO_MOTOR] = motor_torque                # the loop's held commands and record values
+            s.held_vals[:] = self._held_values(s, motor_torque)
+            io[C.IO_STOP] = 1.0 if end_when_done and (cmd.phase == DONE or seq.halted) else 0.0
             t_block = clock()
-            k = C.run_block(False, k, dt, table)
+            k = C.run_block(False, k, dt, s.table)
             in_blocks += clock() - t_block
         self.last_compiled_steps_wall = in_blocks
-        return k, row, prow
+        s.k, s.row, s.prow = k, row, prow
 
     # ------------------------------------------------------------------------------------------
     # ---- a run: prepared once, advanced by base steps, collected -------------------------------------
@@ -534,6 +468,10 @@ class Twin:
         s.c_brake = s.c_hla + len(self.hla.SIGNALS)
         s.c_gen = s.c_brake + len(self.brake.SIGNALS)
         s.gen_index = [list(GENERATOR_SIGNALS).index(n) for n in list(units)[s.c_gen:]]   # in gen.signal_values()
+        s.gen_all = s.gen_index == list(range(len(GENERATOR_SIGNALS)))    # every generator signal, in order
+        # the record columns held between ticks (the rest are written every recorded step)
+        s.held_cols = np.array([i for i, name in enumerate(units) if SIG.REGISTRY[name].rate == "tick"], dtype=np.int64)
+        s.held_vals = np.zeros(len(s.held_cols))
         n_pose_rows = s.n_steps // self.n_pose + 1
         s.body_ids = np.array([a.body_ids[b] for b in MOVING_BODIES if b in a.body_ids], dtype=np.int64)
         s.pose_names = [b for b in MOVING_BODIES if b in a.body_ids]
@@ -558,22 +496,19 @@ class Twin:
     def _python_steps(self, s: _Session, k_last: int) -> None:
         """The Python inner loop (the module docstring's steps 1-7) over base steps s.k .. k_last (and no
         further than the run's last, n_steps), recording as it goes; stops early when the scenario ends
-        at `done`."""
+        at `done`. The blocks' steps and the record are the compiled loop's functions."""
+        from .compiled_loop import record_pose, record_row
         m, d, a, dt = self.model, self.data, self.adapter, self.dt
         n_ctrl, n_rec, n_pose = self.n_ctrl, self.n_rec, self.n_pose
         qpos, qvel, ctrl = d.qpos, d.qvel, d.ctrl
         qadr, vadr, cadr = a.qpos_adr, a.dof_adr, a.ctrl_adr
         tendon_damping, dof_damping, wrap_prm = m.tendon_damping, m.dof_damping, m.wrap_prm
-        slip_tendon, slip_wrap = a.tire_slip_tendon, a.tire_slip_wrap
+        slip_tendon, slip_wrap, fly_qadr = a.tire_slip_tendon, a.tire_slip_wrap, a.flywheel_qpos
         i_hla, i_brake, i_motor = int(cadr[P.A_HLA]), int(cadr[P.A_BRAKE]), int(cadr[P.A_MOTOR])
         sa_p, tire_p, rig_p, plant_state, out, meas = self.sa_p, self.tire_p, s.rig_p, s.plant_state, s.out, s.meas
-        joint_qadr = np.append(qadr, a.flywheel_qpos if a.flywheel_qpos >= 0 else -1)
-        has_fly = a.flywheel_qpos >= 0
-        c_joint = _COL["q_cylinder_mount"]
-        c_hla, c_brake, c_gen, gen_index = s.c_hla, s.c_brake, s.c_gen, s.gen_index
-        n_hla, n_brake = c_brake - c_hla, c_gen - c_brake
-        hla, brake, seq, gen = self.hla, self.brake, self.sequencer, self.generator
-        c_w = self.rig.wheel.bearing_damping
+        c_joint, c_time, c_force, c_torque = _COL["q_cylinder_mount"], _COL["time"], _COL["force_hla"], _COL["brake_torque"]
+        c_hla, c_brake = s.c_hla, s.c_brake
+        hla, brake, seq = self.hla, self.brake, self.sequencer
         cmd = seq.out
         end_when_done = self.scenario.end_when_done
         x_rw = x_rw_dot = 0.0           # the drum's surface is round: eq. 8's x_rw is 0 on the rig
@@ -584,35 +519,25 @@ class Twin:
             mujoco.mj_step1(m, d)
             P.plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, dof_damping, wrap_prm, slip_tendon,
                          slip_wrap, rig_p, sa_p, tire_p, plant_state, dt, x_rw, x_rw_dot, out)
-            meas.read_base_step(out, c_w)                # read by the actuators every base step
-            if k % n_ctrl == 0:                          # the rest is sampled by the RT computer
+            if k % n_ctrl == 0:                          # the RT computer samples and acts
                 meas.read_tick(t, out, hla.force)
                 motor_torque = self._controller_tick(t, meas)
-            ctrl[i_hla] = hla.step(dt, meas)
-            ctrl[i_brake] = brake.step(dt, meas)
+                s.held_vals[:] = self._held_values(s, motor_torque)
+            ctrl[i_hla] = hla.step(dt, out)
+            ctrl[i_brake] = brake.step(dt, out)
             ctrl[i_motor] = motor_torque
 
             if k % n_rec == 0:
                 r = s.rows[row]
-                r[_COL["time"]] = t
-                r[_COL["force_hla"]] = ctrl[i_hla]
-                r[_COL["brake_torque"]] = -ctrl[i_brake]
-                r[_PLANT_COLS[:, 0]] = out[_PLANT_COLS[:, 1]]
-                r[_TICK_HELD_COLS] = self._tick_held_values(motor_torque)
-                r[c_joint:c_joint + 7] = qpos[qadr]
-                r[c_joint + 7] = qpos[joint_qadr[7]] if has_fly else 0.0
-                if n_hla:
-                    r[c_hla:c_brake] = hla.signal_values()
-                if n_brake:
-                    r[c_brake:c_brake + n_brake] = brake.signal_values()
-                if gen is not None:
-                    values = gen.signal_values()
-                    r[c_gen:] = [values[i] for i in gen_index]
+                record_row(r, t, s.held_cols, s.held_vals, ctrl, cadr, out, _PLANT_COLS, qpos, qadr, fly_qadr,
+                           c_joint, c_time, c_force, c_torque)
+                step_hla, step_brake = hla.step_signal_values(), brake.step_signal_values()
+                r[c_hla:c_hla + len(step_hla)] = step_hla
+                r[c_brake:c_brake + len(step_brake)] = step_brake
                 row += 1
                 if k % n_pose == 0:
                     s.pose_t[prow] = t
-                    s.pos[prow] = d.xpos[s.body_ids]
-                    s.quat[prow] = d.xquat[s.body_ids]
+                    record_pose(s.pos[prow], s.quat[prow], d.xpos, d.xquat, s.body_ids)
                     prow += 1
                 s.bar.update(t, PHASE_NAMES[cmd.phase])
                 if row - s.sent >= s.block_rows:
@@ -654,11 +579,7 @@ class Twin:
         self.last_inner_loop = "compiled" if compiled else "python"
         self.last_compiled_steps_wall = None
         if compiled:
-            s.k, s.row, s.prow = self._run_compiled(
-                s.n_steps, s.meas, s.out, s.rig_p, s.plant_state, s.rows, s.pos, s.quat, s.pose_t, s.body_ids,
-                s.c_hla, s.c_brake, s.c_gen, s.gen_index,
-                (lambda upto, upto_pose: self._emit(s, upto, upto_pose)) if on_block is not None else None,
-                s.bar, lambda: s.sent, block_rows)
+            self._run_compiled(s)
             s.steps_done = min(s.k, s.n_steps) + 1
         else:
             self._python_steps(s, s.n_steps)

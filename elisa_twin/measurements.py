@@ -1,10 +1,10 @@
-"""What the rig's sensors see, updated by the loop every base step (SI units).
+"""What the rig's sensors see at the controller tick (SI units).
 
 One mutable record shared by the discrete blocks (sequencer, controllers, drum drive) and the
-actuator components; the loop owns it and fills it from the plant kernel's outputs (plant.py O_*):
-what the actuators read every base step (`read_base_step`) and what the RT computer samples at the
-controller tick (`read_tick`), the same in both inner loops. The sensors' dynamics and A/D are in the
-blocks that read them (control/sensors.py).
+actuator components at the controller tick; the loop owns it and fills it from the plant kernel's outputs
+(plant.py O_*) at the tick (`read_tick`), the same in both inner loops. Every base step the actuators'
+kernels read the plant outputs themselves (kernels.py). The sensors' dynamics and A/D are in the blocks
+that read them (control/sensors.py).
 """
 
 from __future__ import annotations
@@ -25,22 +25,17 @@ class Measurements:
     platform_v: float = 0.0       # m/s
     tire_force: float = 0.0       # N, tire normal force
     wheel_speed: float = 0.0      # rad/s
-    wheel_other_torque: float = 0.0  # N m, torque on the wheel from all but the brake (eq. 14's T_other)
     drum_speed: float = 0.0       # rad/s
     drum_tip_speed: float = 0.0   # m/s
     slip: float = 0.0             # -
 
-    def read_base_step(self, o, bearing_damping: float) -> None:
-        """From the plant outputs o at this base step: what the actuators read every step."""
-        self.wheel_speed = o[P.O_WHEEL_SPEED]
-        self.wheel_other_torque = o[P.O_FT] * o[P.O_REFF] + o[P.O_WHEEL_RR] - bearing_damping * self.wheel_speed
-        self.hla_stroke = o[P.O_HLA_STROKE]
-        self.hla_stroke_rate = o[P.O_HLA_STROKE_RATE]
-        self.load_cell_force = o[P.O_LOAD_CELL]
-
     def read_tick(self, t: float, o, force_hla: float) -> None:
         """From the plant outputs o at the controller tick t [s]: what the RT computer samples."""
         self.t = t
+        self.wheel_speed = o[P.O_WHEEL_SPEED]
+        self.hla_stroke = o[P.O_HLA_STROKE]
+        self.hla_stroke_rate = o[P.O_HLA_STROKE_RATE]
+        self.load_cell_force = o[P.O_LOAD_CELL]
         self.force_hla = force_hla
         self.platform_z = o[P.O_PLATFORM_Z]
         self.platform_v = o[P.O_PLATFORM_V]

@@ -134,6 +134,13 @@ def plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, dof_damping, 
     out[O_LOAD_CELL] = -(rig_p[R_ATTACH_K] * (qpos[qadr[J_ROD]] - q_pl) + rig_p[R_ATTACH_C] * (qvel[vadr[J_ROD]] - v_pl))
 
 
+@njit(cache=True)
+def wheel_other_torque(out, bearing_damping):
+    """The torque on the wheel from all but the brake [N m] (eq. 14's T_other): tire traction times the
+    effective radius, rolling resistance, bearing drag."""
+    return out[O_FT] * out[O_REFF] + out[O_WHEEL_RR] - bearing_damping * out[O_WHEEL_SPEED]
+
+
 def new_output() -> np.ndarray:
     return np.zeros(N_OUT, dtype=np.float64)
 

@@ -15,7 +15,7 @@ from .ideal_hla import IdealHla
 
 def make_load_actuator(rig: Rig, moving_weight: float):
     if rig.hla.model == "ideal":
-        return IdealHla(rig.hla, moving_weight, rig.simulation.gravity)
+        return IdealHla(rig.hla, moving_weight, rig.simulation.gravity, rig.simulation.timestep)
     if rig.hla.model == "electrohydraulic":
         return ElectroHydraulicHla(rig, moving_weight)
     raise ValueError(f"unknown hla.model {rig.hla.model!r}")

@@ -2,8 +2,11 @@
 
 A load actuator is the HLA with its rig controls (the force and position loops of eq. (1) and Fig. 5); a brake
 is the brake with its control unit. Both run at two rates: `control` at the controller tick (its outputs held
-until the next), `step` every base step. `SIGNALS` are the block's recorded signals (signals.py declares them;
-the block takes `signals.of(block)`), `signal_values()` their values now, in that order.
+until the next), `step` every base step, on the plant kernel's outputs of the step (plant.O_*). `SIGNALS` are
+the block's recorded signals (signals.py declares them; the block takes `signals.of(block)`): first those of
+`step_signal_values()` (recorded every step), then those of `tick_signal_values()` (set at the tick).
+A block whose `step` is a compiled kernel (kernels.KernelBlock) runs in the compiled loop too; its
+state is its arrays (`ARRAYS`), which is what it exports.
 """
 
 from __future__ import annotations
@@ -31,10 +34,12 @@ class LoadActuator(Protocol):
     def rt_readings(self, meas) -> tuple[float, float, float, float, float]:
         """What the RT computer reads at the tick (the protections' inputs)."""
 
-    def step(self, dt: float, meas) -> float:
+    def step(self, dt: float, plant_out) -> float:
         """One base step: the force [N] to apply between cylinder and rod."""
 
-    def signal_values(self) -> tuple: ...
+    def step_signal_values(self) -> list[float]: ...
+
+    def tick_signal_values(self) -> tuple: ...
 
 
 @runtime_checkable
@@ -47,10 +52,12 @@ class Brake(Protocol):
     def control(self, t: float, brake_cmd: float, meas) -> None:
         """Controller tick: the torque demand [N m] after the anti-skid."""
 
-    def step(self, dt: float, meas) -> float:
+    def step(self, dt: float, plant_out) -> float:
         """One base step: the torque [N m] on the wheel hinge."""
 
     def limit_summary(self) -> dict | None:
         """The block's end-of-run report of its limits (summary.json), None when none was reached."""
 
-    def signal_values(self) -> tuple: ...
+    def step_signal_values(self) -> list[float]: ...
+
+    def tick_signal_values(self) -> tuple: ...

@@ -28,6 +28,9 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from numba import cfunc, njit
+
 from actuators.hydraulics import (
     OUT_FORCE,
     OUT_P1,
@@ -37,6 +40,7 @@ from actuators.hydraulics import (
     S_P1,
     S_P2,
     S_SPOOL,
+    N_STATE,
     hla_substeps,
     initial_state,
     new_output,
@@ -50,12 +54,14 @@ from actuators.hydraulics.orifice import Orifice
 from actuators.hydraulics.seal_friction import SealFriction
 from actuators.hydraulics.servovalve import Servovalve
 
+from .. import kernels as K
+from .. import plant as P
 from .. import signals as SIG
 from ..control.clip import clip
 from ..control.compensation import ActuatorCompensation, CompensationParams
 from ..control.force_loop import ForceLoop, ForceLoopGains
 from ..control.position_loop import PositionLoop, PositionLoopGains
-from ..control.sensors import Sensor, SensorParams
+from ..control.sensors import Sensor, SensorParams, advance_sensor
 from ..control.transport_delay import TransportDelay
 from ..params import Rig
 
@@ -93,9 +99,45 @@ def compensation_params(rig: Rig, params) -> CompensationParams:
                               position_lsb=2.0 * rig.sensors.lvdt.full_scale / 2 ** rig.sensors.lvdt.bits)
 
 
-class ElectroHydraulicHla:
-    #: extra signals this component records (signals.py): name -> unit, in signal_values() order
+#: the block's scalars `s`: held valve command [-], hydraulic substeps, the force of the last step [N]
+S_U_VALVE, S_NSUB, S_FORCE, S_N = range(4)
+#: the law's table: the arrays in this order (ElectroHydraulicHla.ARRAYS); the sensors' rows
+T_STATE, T_P, T_OUT, T_SENS, T_SENS_C, T_S = range(6)
+SENS_LOAD_CELL, SENS_LVDT, SENS_P1, SENS_P2 = range(4)
+
+
+@njit(cache=True)
+def ehla_law(table, dt, plant_out):
+    """One base step: the load cell, LVDT, p1 and p2 sensors advance (the chamber pressures of the step's
+    start), then the hydraulics' substeps with the held valve command; returns the cylinder force."""
+    state = K.f1(table, T_STATE)
+    out = K.f1(table, T_OUT)
+    sens = K.f2(table, T_SENS)
+    sens_c = K.f2(table, T_SENS_C)
+    s = K.f1(table, T_S)
+    stroke = plant_out[P.O_HLA_STROKE]
+    advance_sensor(sens[SENS_LOAD_CELL], sens_c[SENS_LOAD_CELL], plant_out[P.O_LOAD_CELL])
+    advance_sensor(sens[SENS_LVDT], sens_c[SENS_LVDT], stroke)
+    advance_sensor(sens[SENS_P1], sens_c[SENS_P1], state[S_P1])
+    advance_sensor(sens[SENS_P2], sens_c[SENS_P2], state[S_P2])
+    hla_substeps(state, s[S_U_VALVE], stroke, plant_out[P.O_HLA_STROKE_RATE], K.f1(table, T_P), dt,
+                 int(s[S_NSUB]), out)
+    s[S_FORCE] = out[OUT_FORCE]
+    return s[S_FORCE]
+
+
+@cfunc(K.ENTRY_SIGNATURE, cache=True)
+def ehla_kernel(table_addr, n_rows, dt, out_addr, n_out):
+    return ehla_law(K.table_at(table_addr, n_rows), dt, K.vector_at(out_addr, n_out))
+
+
+class ElectroHydraulicHla(K.KernelBlock):
+    #: extra signals this component records (signals.py): name -> unit: the step-rate ones (RECORD), then the tick-rate ones (tick_signal_values)
     SIGNALS = SIG.of(SIG.HLA)
+    ARRAYS = ("state", "p", "out", "sens", "sens_c", "s")
+    RECORD = ("out", (OUT_P1, OUT_P2, OUT_QBP, OUT_SPOOL))
+    law = staticmethod(ehla_law)
+    KERNEL = ehla_kernel
 
     def __init__(self, rig: Rig, moving_weight: float):
         self.params = hla_params(rig)
@@ -107,15 +149,20 @@ class ElectroHydraulicHla:
         self.position_loop = PositionLoop(PositionLoopGains(rig.position_loop.gain, rig.position_loop.time_constant), T)
         self.delay = TransportDelay(int(round(rig.rt_computer.transport_delay / T)))
         s = rig.sensors
-        self.load_cell = Sensor(SensorParams(s.load_cell.bandwidth, s.load_cell.damping, s.load_cell.full_scale,
-                                             s.load_cell.bits), dt)
-        self.lvdt = Sensor(SensorParams(s.lvdt.bandwidth, s.lvdt.damping, s.lvdt.full_scale, s.lvdt.bits), dt)
+        self.sens, self.sens_c = np.zeros((4, 2)), np.zeros((4, 6))     # the sensors' states and coefficients
+        sensor = lambda p, i: Sensor(SensorParams(p.bandwidth, p.damping, p.full_scale, p.bits), dt,  # noqa: E731
+                                     self.sens[i], self.sens_c[i])
+        self.load_cell = sensor(s.load_cell, SENS_LOAD_CELL)
+        self.lvdt = sensor(s.lvdt, SENS_LVDT)
+        self.p1_sensor, self.p2_sensor = sensor(s.pressure, SENS_P1), sensor(s.pressure, SENS_P2)
         self.comp = ActuatorCompensation(compensation_params(rig, self.params), T)
-        pressure = SensorParams(s.pressure.bandwidth, s.pressure.damping, s.pressure.full_scale, s.pressure.bits)
-        self.p1_sensor, self.p2_sensor = Sensor(pressure, dt), Sensor(pressure, dt)
         self.weight = moving_weight
         self.rod_weight = rig.hla.rod_mass * rig.simulation.gravity   # N, carried by the load cell at rest
         self.out = new_output()
+        self.state = np.zeros(N_STATE)
+        self.s = np.zeros(S_N)
+        self.s[S_NSUB] = self.n_sub
+        self.bind()
         self.injection = None            # callable t -> valve-command offset (analyses)
         self.faults = None               # the run's FaultSet (faults.py), set by the loop
         self.p0 = self.p.copy()          # the healthy parameters: a fault changes self.p during a run
@@ -130,11 +177,11 @@ class ElectroHydraulicHla:
         x0 = meas.hla_stroke if meas is not None else 0.0
         f0 = -self.weight if hold_force is None else hold_force
         p1, p2, u_hold = rest_state_for_force(self.params, f0)
-        self.state = initial_state(self.params, p1, p2, spool=u_hold * self.params.servovalve.spool_stroke)
+        self.state[:] = initial_state(self.params, p1, p2, spool=u_hold * self.params.servovalve.spool_stroke)
         self.u_valve = u_hold
         self.u_force = u_hold
         self.u_hold = u_hold
-        self.force = f0
+        self.s[S_FORCE] = f0
         f_lc = f0 + self.rod_weight
         self.force_loop.start_at(u_hold, f_cmd=f_lc, f_meas=f_lc)
         # In the air (hover) the position loop holds the platform from the first tick: it starts at the
@@ -152,6 +199,19 @@ class ElectroHydraulicHla:
         self._f_z = 0.0                  # the RT computer's readings of the last period (none yet)
         self._x = x0
         self.position_only = False       # the emergency sequence: force control left (`leave_force_control`)
+
+    @property
+    def u_valve(self) -> float:
+        """The valve command held from this tick to the next [-1..1]."""
+        return float(self.s[S_U_VALVE])
+
+    @u_valve.setter
+    def u_valve(self, u: float) -> None:
+        self.s[S_U_VALVE] = u
+
+    @property
+    def force(self) -> float:
+        return float(self.s[S_FORCE])
 
     def switch_force_set(self, force_cmd: float) -> None:
         """The set's source changes this period (touchdown): the force loop switches bumplessly."""
@@ -205,18 +265,6 @@ class ElectroHydraulicHla:
         self.position_only = True
         self.position_loop.reset(0.0)
 
-    def step(self, dt: float, meas) -> float:
-        self.load_cell.advance(meas.load_cell_force)
-        self.lvdt.advance(meas.hla_stroke)
-        self.p1_sensor.advance(self.state[S_P1])     # read by the compensation and the protections
-        self.p2_sensor.advance(self.state[S_P2])
-        hla_substeps(self.state, self.u_valve, meas.hla_stroke, meas.hla_stroke_rate, self.p, dt, self.n_sub, self.out)
-        self.force = self.out[OUT_FORCE]
-        return self.force
-
-    def signal_values(self) -> tuple[float, ...]:
-        o = self.out
-        return (o[OUT_P1], o[OUT_P2], o[OUT_QBP], o[OUT_SPOOL]) + self.tick_signal_values()
 
     def tick_signal_values(self) -> tuple[float, ...]:
         """The values of SIGNALS from valve_cmd on: set by `control` at the tick, held until the next."""

@@ -25,29 +25,62 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from numba import cfunc, njit
+
+from .. import kernels as K
 from ..params import Hla
 
+S_FORCE, S_TARGET, S_DECAY, S_N = range(4)     # the block's array: force [N], held target [N], exp(-dt/tau) or -1
 
-class IdealHla:
-    def __init__(self, hla: Hla, moving_weight: float, gravity: float):
+
+@njit(cache=True)
+def ideal_hla_law(table, dt, plant_out):
+    """F <- F_target (no lag, decay < 0) or F_target + (F - F_target) exp(-dt / tau)."""
+    s = K.f1(table, 0)
+    if s[S_DECAY] < 0.0:
+        s[S_FORCE] = s[S_TARGET]
+    else:
+        s[S_FORCE] = s[S_TARGET] + (s[S_FORCE] - s[S_TARGET]) * s[S_DECAY]
+    return s[S_FORCE]
+
+
+@cfunc(K.ENTRY_SIGNATURE, cache=True)
+def ideal_hla_kernel(table_addr, n_rows, dt, out_addr, n_out):
+    return ideal_hla_law(K.table_at(table_addr, n_rows), dt, K.vector_at(out_addr, n_out))
+
+
+class IdealHla(K.KernelBlock):
+    ARRAYS = ("s",)
+    law = staticmethod(ideal_hla_law)
+    KERNEL = ideal_hla_kernel
+
+    def __init__(self, hla: Hla, moving_weight: float, gravity: float, dt: float):
         self.max_force = hla.ideal_max_force
         self.tau = hla.ideal_lag_time_constant
         self.k = hla.ideal_position_stiffness
         self.c = hla.ideal_position_damping
         self.weight = moving_weight
         self.rod_weight = hla.rod_mass * gravity      # N, on the load cell
+        self.s = np.zeros(S_N)
+        self.s[S_DECAY] = -1.0 if self.tau <= 0 else math.exp(-dt / self.tau)
+        self.bind()
         self.reset()
 
     SIGNALS: dict[str, str] = {}
 
-    def signal_values(self) -> tuple:
-        return ()
+    @property
+    def force(self) -> float:
+        return float(self.s[S_FORCE])
+
+    @property
+    def target(self) -> float:
+        return float(self.s[S_TARGET])
 
     def reset(self, meas=None, hold_force: float | None = None) -> None:
         f = -self.weight if hold_force is None else hold_force     # hovering at the set, or loaded
-        self.force = f
-        self.target = f
-        self._decay = None
+        self.s[S_FORCE] = f
+        self.s[S_TARGET] = f
         self.position_only = False       # the emergency sequence (protections.py): F_target = F_pos alone
 
     def switch_force_set(self, force_cmd: float) -> None:
@@ -56,7 +89,7 @@ class IdealHla:
     def control(self, t: float, force_cmd: float, z_ref: float, z_ref_rate: float, meas) -> None:
         f_pos = -self.weight + self.k * (meas.platform_z - z_ref) + self.c * (meas.platform_v - z_ref_rate)
         f = f_pos if self.position_only else min(force_cmd - self.rod_weight, f_pos)
-        self.target = max(-self.max_force, min(self.max_force, f))
+        self.s[S_TARGET] = max(-self.max_force, min(self.max_force, f))
 
     def rt_readings(self, meas) -> tuple[float, float, float, float, float]:
         """The protections' readings: the true load-cell force and rod extension (an ideal source has no
@@ -66,13 +99,3 @@ class IdealHla:
 
     def leave_force_control(self) -> None:
         self.position_only = True
-
-    def step(self, dt: float, meas) -> float:
-        tau = self.tau
-        if tau <= 0:
-            self.force = self.target
-        else:
-            if self._decay is None:
-                self._decay = math.exp(-dt / tau)
-            self.force = self.target + (self.force - self.target) * self._decay
-        return self.force

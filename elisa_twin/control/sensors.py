@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy.linalg import expm
 
 from .clip import clip
@@ -32,33 +33,47 @@ class SensorParams:
             raise ValueError("sensor damping and full_scale must be > 0 and bits in 2..32")
 
 
+@njit(cache=True)
+def advance_sensor(y, c, x):
+    """One base step of the sensor state y = (y, y') with the physical quantity x held; c = (phi00, phi01,
+    phi10, phi11, gam0, gam1) of the exact discretisation."""
+    y0 = y[0]
+    yd = y[1]
+    y[0] = c[0] * y0 + c[1] * yd + c[4] * x
+    y[1] = c[2] * y0 + c[3] * yd + c[5] * x
+
+
 class Sensor:
-    def __init__(self, p: SensorParams, dt: float):
+    """One sensor. Its state (y, y') and discretisation live in two arrays, `state` (2,) and `coef` (6,),
+    given by the block that owns the sensor (rows of its arrays, which its kernel advances) or its own."""
+
+    def __init__(self, p: SensorParams, dt: float, state: np.ndarray | None = None, coef: np.ndarray | None = None):
         self.p = p
         w = 2 * math.pi * p.bandwidth
         a = np.array([[0.0, 1.0], [-w * w, -2 * p.damping * w]])
         b = np.array([0.0, w * w])
         m = expm(np.block([[a, b[:, None]], [np.zeros((1, 3))]]) * dt)
-        self._phi = m[:2, :2].copy()
-        self._gam = m[:2, 2].copy()
+        self.state = np.zeros(2) if state is None else state
+        self.coef = np.zeros(6) if coef is None else coef
+        self.coef[:] = (m[0, 0], m[0, 1], m[1, 0], m[1, 1], m[0, 2], m[1, 2])
         self.lsb = 2 * p.full_scale / 2 ** p.bits
         self.reset()
 
-    def reset(self, value: float = 0.0) -> None:
-        self.y = value
-        self.ydot = 0.0
+    @property
+    def y(self) -> float:
+        return float(self.state[0])
 
-    def coefficients(self) -> tuple[float, float, float, float, float, float]:
-        """phi00, phi01, phi10, phi11, gam0, gam1 of `advance`'s exact discretisation (the compiled loop's copy)."""
-        phi, gam = self._phi, self._gam
-        return (float(phi[0, 0]), float(phi[0, 1]), float(phi[1, 0]), float(phi[1, 1]), float(gam[0]), float(gam[1]))
+    @property
+    def ydot(self) -> float:
+        return float(self.state[1])
+
+    def reset(self, value: float = 0.0) -> None:
+        self.state[0] = value
+        self.state[1] = 0.0
 
     def advance(self, x: float) -> None:
         """One base step with the physical quantity x held."""
-        phi, gam = self._phi, self._gam
-        y, yd = self.y, self.ydot
-        self.y = phi[0, 0] * y + phi[0, 1] * yd + gam[0] * x
-        self.ydot = phi[1, 0] * y + phi[1, 1] * yd + gam[1] * x
+        advance_sensor(self.state, self.coef, x)
 
     def sample(self) -> float:
         """A/D reading of the current sensor output."""

@@ -113,12 +113,21 @@ def test_inner_loop_choice_and_fallback():
     twin = Twin(inputs.rig, inputs.scenario)
     assert twin.inner_loop == "auto" and twin.compiled_loop_unsupported() is None
 
-    class TracedHla(type(twin.hla)):        # a class the compiled loop cannot know: Python loop
+    class KeptHla(type(twin.hla)):          # a subclass keeps its parent's kernel: compiled
         pass
+    twin.hla.__class__ = KeptHla
+    assert twin.compiled_loop_unsupported() is None
+
+    class TracedHla(type(twin.hla)):        # a base step in Python the kernel does not know: Python loop
+        calls = 0
+
+        def step(self, dt, plant_out):
+            TracedHla.calls += 1
+            return super().step(dt, plant_out)
     twin.hla.__class__ = TracedHla
     assert "TracedHla" in twin.compiled_loop_unsupported()
     twin.run(duration=0.02, progress=False)
-    assert twin.last_inner_loop == "python"
+    assert twin.last_inner_loop == "python" and TracedHla.calls == 201
     strict = Twin(inputs.rig, inputs.scenario, inner_loop="compiled")
     strict.hla.__class__ = TracedHla
     with pytest.raises(ValueError, match="TracedHla"):
