@@ -384,18 +384,22 @@ class Twin:
                         quat=s.quat, pose_t=s.pose_t, counters=s.counters)
         s.table = C.array_table(s.arrays)
 
-    def _run_compiled(self, s: _Session) -> None:
-        """`run`'s base steps in compiled_loop.run_block, Python only for the controller tick (the same
-        calls as the Python loop's, in its order)."""
+    def _compiled_steps(self, s: _Session, k_last: int) -> None:
+        """Base steps s.k .. k_last in compiled_loop.run_block, s.k a controller tick; Python only for the
+        tick (the same calls as the Python loop's, in its order). Leaves the session where the Python loop
+        would (the next step's mj_step1 not begun), so the two can take turns on one run."""
         from . import compiled_loop as C
-        self._compiled_arrays(s)
+        if s.table is None:
+            self._compiled_arrays(s)
         dt, io, counters, rows, meas, out = self.dt, s.io, s.counters, s.rows, s.meas, s.out
         seq, cmd, hla = self.sequencer, self.sequencer.out, self.hla
         end_when_done = self.scenario.end_when_done
         pose_every = self.n_pose // self.n_rec
+        s.arrays["ints"][C.IN_N_STEPS] = k_last           # run_block finishes after step k_last's mj_step2
+        counters[C.CN_ROW], counters[C.CN_PROW] = s.row, s.prow
         clock = time.perf_counter
         t_block = clock()
-        k = C.run_block(True, 0, dt, s.table)
+        k = C.run_block(True, s.k, dt, s.table)
         in_blocks = clock() - t_block                   # wall time of the compiled steps (bench.py)
         while True:
             row, prow, status = counters.tolist()
@@ -416,8 +420,25 @@ class Twin:
             t_block = clock()
             k = C.run_block(False, k, dt, s.table)
             in_blocks += clock() - t_block
-        self.last_compiled_steps_wall = in_blocks
-        s.k, s.row, s.prow = k, row, prow
+        self.last_compiled_steps_wall = (self.last_compiled_steps_wall or 0.0) + in_blocks
+        s.k, s.row, s.prow, s.motor_torque = k, row, prow, float(io[C.IO_MOTOR])
+        s.ended = status == C.STOPPED
+
+    def _advance(self, s: _Session, k_last: int) -> None:
+        """Base steps s.k .. k_last (no further than the run's last, n_steps) in the twin's inner loop: the
+        compiled one from the next controller tick on where it can run the blocks, else the Python one."""
+        k_last = min(k_last, s.n_steps)
+        if self.uses_compiled_loop():
+            self.last_inner_loop = "compiled"
+            to_tick = -(-s.k // self.n_ctrl) * self.n_ctrl - 1      # Python steps up to the next tick
+            if s.k <= to_tick:
+                self._python_steps(s, min(to_tick, k_last))
+            if s.k <= k_last and not s.ended:
+                self._compiled_steps(s, k_last)
+        else:
+            self.last_inner_loop = "python"
+            self._python_steps(s, k_last)
+        s.steps_done = s.k + 1 if s.ended else s.k
 
     # ------------------------------------------------------------------------------------------
     # ---- a run: prepared once, advanced by base steps, collected -------------------------------------
@@ -481,6 +502,7 @@ class Twin:
         s.bar = Progress(duration, progress, open_end=sc.end_when_done)
         s.on_block, s.block_rows = on_block, block_rows
         s.wall0 = time.perf_counter()
+        self.last_compiled_steps_wall = None
         return s
 
     def _emit(self, s: _Session, upto: int, upto_pose: int) -> None:
@@ -513,7 +535,6 @@ class Twin:
         end_when_done = self.scenario.end_when_done
         x_rw = x_rw_dot = 0.0           # the drum's surface is round: eq. 8's x_rw is 0 on the rig
         k, row, prow, motor_torque = s.k, s.row, s.prow, s.motor_torque
-        k_last = min(k_last, s.n_steps)
         while k <= k_last and not s.ended:
             t = k * dt
             mujoco.mj_step1(m, d)
@@ -548,7 +569,6 @@ class Twin:
             mujoco.mj_step2(m, d)
             k += 1
         s.k, s.row, s.prow, s.motor_torque = k, row, prow, motor_torque
-        s.steps_done = k + 1 if s.ended else k
 
     def _collect(self, s: _Session) -> RunResult:
         """The run's signals, poses, events and summaries so far (the rows recorded up to now)."""
@@ -575,14 +595,7 @@ class Twin:
             self.set_input(name, None)
         s = self._prepare(duration, progress, on_block, block_rows)
         self._session = None                           # a run() is not steppable afterwards
-        compiled = self.uses_compiled_loop()
-        self.last_inner_loop = "compiled" if compiled else "python"
-        self.last_compiled_steps_wall = None
-        if compiled:
-            self._run_compiled(s)
-            s.steps_done = min(s.k, s.n_steps) + 1
-        else:
-            self._python_steps(s, s.n_steps)
+        self._advance(s, s.n_steps)
         self._emit(s, s.row, s.prow)
         result = self._collect(s)
         s.bar.close(float(s.rows[s.row - 1, 0]) if s.row else 0.0, PHASE_NAMES[self.sequencer.out.phase])
@@ -592,12 +605,12 @@ class Twin:
 
     def reset(self, duration: float | None = None) -> None:
         """Start a stepped run of at most `duration` [s] (default the scenario's): the state and every
-        block as `run` starts them, the inputs given back to the scenario. Stepping uses the Python inner
-        loop; its signals are `run`'s bit for bit."""
+        block as `run` starts them, the inputs given back to the scenario. Stepping uses `run`'s inner
+        loop (the compiled one from tick to tick, where it can run the blocks); its signals are `run`'s
+        bit for bit."""
         for name in list(self.inputs):
             self.set_input(name, None)
         self._session = self._prepare(self.scenario.duration if duration is None else duration, False, None, 1 << 62)
-        self.last_inner_loop = "python"
 
     def _stepping(self) -> _Session:
         if self._session is None:
@@ -617,14 +630,14 @@ class Twin:
             raise ValueError(f"ticks must be an integer >= 1, got {ticks!r}")
         if s.k > s.n_steps or s.ended:
             raise RuntimeError(f"the stepped run has ended at {self.time:g} s (reset(duration) for a longer one)")
-        self._python_steps(s, s.k + ticks * self.n_ctrl - 1)
+        self._advance(s, s.k + ticks * self.n_ctrl - 1)
         return self.outputs()
 
     def advance_to(self, t: float) -> dict[str, float]:
         """Advance through the base step at time `t` [s] (no further than the reset's duration) and return
         `outputs()`; `advance_to(duration)` records the last row, as `run` does."""
         s = self._stepping()
-        self._python_steps(s, int(round(t / self.dt)))
+        self._advance(s, int(round(t / self.dt)))
         return self.outputs()
 
     def outputs(self) -> dict[str, float]:
@@ -684,3 +697,4 @@ class _Session:
         self.motor_torque = 0.0
         self.ended = False                             # the scenario reached `done` (end_when_done)
         self.steps_done = 0                            # base steps taken (RunResult.steps)
+        self.table = None                              # the compiled loop's array table, made at its first use

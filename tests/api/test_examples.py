@@ -68,3 +68,15 @@ def test_calibrate_timeseries_recovers_the_true_values(tmp_path, capsys):
     for key, true in example.TRUTH.items():
         assert result["best"][key] == pytest.approx(true, rel=0.02), key
     assert "force_loop.k_i: calibrated" in capsys.readouterr().out
+
+
+def test_example_block_runs_compiled_and_lags_by_its_time_constant(capsys):
+    """examples/example_block.py: a block defined outside the package runs in the compiled loop with no
+    edit of it, bit-identical to the Python loop; its torque follows the ideal brake's ramp tau late
+    (30 ms; +-3 ms: the 1 ms record and the tanh near the ramp's start)."""
+    import re
+    assert _load("example_block").main(["--duration", "5.6", "--tau", "0.03"]) == 0
+    out = capsys.readouterr().out
+    assert "ran in the compiled loop" in out and "bit-identical" in out
+    late = float(re.search(r"peak ([\d.]+) ms after", out).group(1))
+    assert abs(late - 30.0) <= 3.0, out

@@ -39,6 +39,23 @@ def test_stepping_tick_by_tick_gives_runs_bits():
         tw.step()
 
 
+def test_steps_off_the_tick_mix_both_inner_loops_and_keep_runs_bits():
+    """advance_to between ticks runs Python steps to the next tick, then the compiled loop takes over; a
+    stepped run of such pieces through touchdown equals run() bit for bit, with the same step count."""
+    ref = _twin().run(progress=False)
+    tw = _twin()
+    tw.reset()
+    for t in (0.00037, 0.0004, 0.5, 1.23456, 2.0811, 2.0812):
+        tw.advance_to(t)
+    tw.step(3)
+    assert tw.last_inner_loop == "compiled"
+    tw.advance_to(2.6)
+    got = tw.result()
+    assert got.steps == ref.steps and got.events == ref.events
+    for name in ref.signals:
+        assert np.array_equal(got.signals[name], ref.signals[name]), name
+
+
 def test_step_and_advance_to_agree_and_reset_starts_over():
     tw = _twin(0.5)
     tw.reset()
