@@ -26,7 +26,7 @@ signals (tests/system/test_system_inner_loop.py).
 Why a loop around MuJoCo's C step and not a control callback, what it costs per step, its caveats (the GIL,
 numba's bounds and cache, the array table): docs/architecture.md. The record columns are addressed by name
 in loop.py (from signals.py) and passed in as indices; the arrays reach `run_block` as one table of their
-addresses and shapes (`kernels.array_table`), so `loop.Twin._run_compiled` keeps them alive for the run and
+addresses and shapes (`kernels.array_table`), so the run's session keeps them alive (`loop.Twin._compiled_arrays`) and
 a component must not rebind one during it.
 """
 

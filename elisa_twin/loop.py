@@ -29,7 +29,7 @@ Two implementations of that loop give the same signals bit for bit (tests/system
 `Twin.run`'s Python loop below, the reference (`Twin(..., inner_loop="python")`), and the compiled inner
 loop (compiled_loop.py, the default): steps 1-2 and 4-7 of every base step in one numba call around
 MuJoCo's C mj_step1 / mj_step2, back in Python only for step 3, once per controller period
-(`Twin._run_compiled`). Both call the same block kernels and record functions; a block without a kernel
+(`Twin._compiled_steps`). Both call the same block kernels and record functions; a block without a kernel
 runs in the Python loop only (`Twin.compiled_loop_unsupported`).
 
 A run is prepared (`_prepare`: initial state, blocks reset, buffers), advanced (`_python_steps` or the
