@@ -12,8 +12,13 @@
 import sys as _sys
 import types as _types
 from importlib import metadata as _metadata
+from pathlib import Path as _Path
 
-import actuators as _actuators      # noqa: F401 - first: it points numba's cache at the sources (numba_cache.py)
+import actuators as _actuators
+from actuators import numba_cache as _numba_cache
+
+# before any kernel of this package is defined: its cache folder follows its sources and actuators' (numba_cache.py)
+_numba_cache.configure(_Path(_actuators.__file__).parent, _Path(__file__).parent)
 
 from .api import (Analysis, Run, Sweep, calibrate, capability, closed_loop, gear_response, load_rig, load_scenario,
                   margins, plot_signals, run, sweep)
