@@ -49,6 +49,27 @@ def _spin_inertia(mass: float, polar: float, length: float) -> list[float]:
     return [transverse, polar, transverse]
 
 
+@dataclass(frozen=True)
+class _Heights:
+    """The vertical stack, from the drum up [m]: the tire touching the drum, undeflected."""
+    drum: float
+    platform: float
+    rod: float
+    cylinder_top: float
+    beam: float
+
+    @classmethod
+    def of(cls, rig: Rig) -> "_Heights":
+        R, r = rig.drum.diameter / 2, rig.wheel.diameter / 2
+        drum_z = rig.drum.axis_height
+        axle_z = drum_z + R + r
+        leg_z = axle_z + rig.leg.strut_length
+        platform_z = leg_z + rig.platform.thickness / 2
+        rod_z = platform_z + rig.platform.thickness / 2
+        cyl_top = rod_z + rig.hla.cylinder_length + 0.05
+        return cls(drum_z, platform_z, rod_z, cyl_top, cyl_top + 0.08)
+
+
 def build_spec(rig: Rig) -> mujoco.MjSpec:
     """rig.xml edited to match `rig` (geometry, masses, stiffnesses, disk stack)."""
     spec = mujoco.MjSpec.from_file(str(mjcf_dir() / "rig.xml"))
@@ -58,23 +79,22 @@ def build_spec(rig: Rig) -> mujoco.MjSpec:
                               "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
                               "Euler": mujoco.mjtIntegrator.mjINT_EULER}[sim.integrator]
     spec.option.gravity = [0.0, 0.0, -sim.gravity]
+    z = _Heights.of(rig)
+    _drum(spec, rig, z)
+    _wheel(spec, rig)
+    _axle(spec, rig)
+    _leg(spec, rig)
+    _platform(spec, rig, z)
+    _hla(spec, rig, z)
+    _frame(spec, rig, z)
+    _inertia_disks(spec, rig, z)
+    return spec
 
-    # ---- vertical stack, from the drum up -------------------------------------------------------
+
+def _drum(spec, rig: Rig, z: _Heights) -> None:
     R = rig.drum.diameter / 2
-    r = rig.wheel.diameter / 2
-    drum_z = rig.drum.axis_height
-    axle_z = drum_z + R + r                       # tire touching, undeflected
-    leg_z = axle_z + rig.leg.strut_length
-    pl = rig.platform
-    platform_z = leg_z + pl.thickness / 2
-    rod_len = rig.hla.cylinder_length
-    rod_z = platform_z + pl.thickness / 2
-    cyl_len = rig.hla.cylinder_length
-    cyl_top = rod_z + rod_len + 0.05
-    beam_z = cyl_top + 0.08
-
     drum = spec.body("drum")
-    drum.pos = [0, 0, drum_z]
+    drum.pos = [0, 0, z.drum]
     drum.mass = rig.drum.mass
     drum.inertia = _spin_inertia(rig.drum.mass, rig.drum.inertia, rig.drum.width)
     spec.geom("drum_shell").size = [R, rig.drum.width / 2, 0]
@@ -82,11 +102,14 @@ def build_spec(rig: Rig) -> mujoco.MjSpec:
     spec.geom("drum_mark").size = [0.1 * R, rig.drum.width / 2 + 0.005, 0.03]
     spec.geom("drum_shaft").size = [0.08, rig.drum.width / 2 + 0.35, 0]
     spec.joint("drum_spin").damping = [rig.drum.bearing_damping, 0, 0]
-    pedestal_h = max(drum_z - 0.1, 0.05) / 2
+    pedestal_h = max(z.drum - 0.1, 0.05) / 2
     for side, sign in (("left", 1), ("right", -1)):
         spec.geom(f"drum_pedestal_{side}").size = [0.2, 0.12, pedestal_h]
         spec.geom(f"drum_pedestal_{side}").pos = [0, sign * (rig.drum.width / 2 + 0.3), 0.1 + pedestal_h]
 
+
+def _wheel(spec, rig: Rig) -> None:
+    r = rig.wheel.diameter / 2
     wheel = spec.body("wheel")
     wheel.mass = rig.wheel.mass
     wheel.inertia = _spin_inertia(rig.wheel.mass, rig.wheel.inertia, rig.wheel.width)
@@ -99,6 +122,8 @@ def build_spec(rig: Rig) -> mujoco.MjSpec:
     spec.geom("axle_shaft").size = [0.03, rig.wheel.width / 2 + 0.06, 0]
     spec.joint("wheel_spin").damping = [rig.wheel.bearing_damping, 0, 0]
 
+
+def _axle(spec, rig: Rig) -> None:
     sa = rig.shock_absorber
     axle = spec.body("axle")
     axle.pos = [0, 0, -rig.leg.strut_length]
@@ -110,8 +135,10 @@ def build_spec(rig: Rig) -> mujoco.MjSpec:
     spec.geom("piston_tube").size = [0.4 * rig.leg.strut_diameter, tube / 2, 0]
     spec.joint("shock_stroke").range = [0.0, sa.stroke_max]
 
+
+def _leg(spec, rig: Rig) -> None:
     leg = spec.body("leg")
-    leg.pos = [0, 0, -pl.thickness / 2]
+    leg.pos = [0, 0, -rig.platform.thickness / 2]
     leg.mass = rig.leg.mass
     strut = 0.55 * rig.leg.strut_length
     leg.ipos = [0, 0, -strut / 2]
@@ -121,15 +148,19 @@ def build_spec(rig: Rig) -> mujoco.MjSpec:
     spec.joint("leg_mount").stiffness = [rig.leg.mount_stiffness, 0, 0]
     spec.joint("leg_mount").damping = [rig.leg.mount_damping, 0, 0]
 
+
+def _platform(spec, rig: Rig, z: _Heights) -> None:
+    """The platform on its guides, and the characterization fixtures (docs/fixtures.md)."""
+    pl = rig.platform
     platform = spec.body("platform")
-    platform.pos = [0, 0, platform_z]
+    platform.pos = [0, 0, z.platform]
     platform.mass = pl.mass
     platform.inertia = _box_inertia(pl.mass, pl.size_x, pl.size_y, pl.thickness)
     spec.geom("platform_plate").size = [pl.size_x / 2, pl.size_y / 2, pl.thickness / 2]
     rail_y = pl.size_y / 2 + 0.07
     for side, sign in (("left", 1), ("right", -1)):
         spec.geom(f"guide_carriage_{side}").pos = [0, sign * rail_y, 0]
-        spec.geom(f"guide_rail_{side}").pos = [0, sign * rail_y, platform_z + 0.1]
+        spec.geom(f"guide_rail_{side}").pos = [0, sign * rail_y, z.platform + 0.1]
         spec.geom(f"guide_rail_{side}").size = [0.03, 0.03, (pl.travel_up + pl.travel_down) / 2 + 0.4]
     slide = spec.joint("platform_slide")
     slide.range = [-pl.travel_down, pl.travel_up]
@@ -154,20 +185,24 @@ def build_spec(rig: Rig) -> mujoco.MjSpec:
         spec.joint("leg_mount").damping = [0.0, 0, 0]
         park = spec.add_equality(name="leg_parked", type=mujoco.mjtEq.mjEQ_WELD, objtype=mujoco.mjtObj.mjOBJ_BODY,
                                  name1="leg", name2="world")
-        park_z = platform_z - pl.thickness / 2 + pl.lock_gap     # the leg's world height, the plate at rest
+        park_z = z.platform - pl.thickness / 2 + pl.lock_gap     # the leg's world height, the plate at rest
         park.data[:11] = [0, 0, 0, 0, 0, -park_z, 1, 0, 0, 0, 1]  # anchor, pose of the world in the leg, torquescale
         park.solref = [1e-3, 1.0]                                # stiff: the leg sags 0.7 um under its weight (measured)
 
+
+def _hla(spec, rig: Rig, z: _Heights) -> None:
+    """The HLA's rod and cylinder, their attachments and the stroke limit."""
     hla = rig.hla
+    rod_len = cyl_len = hla.cylinder_length
     rod = spec.body("hla_rod")
-    rod.pos = [0, 0, rod_z]
+    rod.pos = [0, 0, z.rod]
     rod.mass = hla.rod_mass
     rod.ipos = [0, 0, rod_len / 2]
     rod.inertia = _box_inertia(hla.rod_mass, 0.05, 0.05, rod_len)
     spec.geom("rod_shaft").pos = [0, 0, rod_len / 2]
     spec.geom("rod_shaft").size = [0.3 * hla.bore_diameter, rod_len / 2, 0]
     cyl = spec.body("hla_cylinder")
-    cyl.pos = [0, 0, cyl_top]
+    cyl.pos = [0, 0, z.cylinder_top]
     cyl.mass = hla.cylinder_mass
     cyl.ipos = [0, 0, -cyl_len / 2]
     cyl.inertia = _box_inertia(hla.cylinder_mass, 0.15, 0.15, cyl_len)
@@ -180,52 +215,56 @@ def build_spec(rig: Rig) -> mujoco.MjSpec:
     att.damping = [hla.rod_attachment_damping, 0, 0]
     spec.tendon("hla_stroke").range = [-hla.stroke / 2, hla.stroke / 2]
 
-    # ---- frame around it --------------------------------------------------------------------------
-    half_h = beam_z / 2
-    col_x = max(0.85, R + 0.25)                   # columns clear of the drum
+
+def _frame(spec, rig: Rig, z: _Heights) -> None:
+    """The frame around the stack (visual: columns clear of the drum, crossbeam, base under the disks)."""
+    R = rig.drum.diameter / 2
+    half_h = z.beam / 2
+    col_x = max(0.85, R + 0.25)
     for name, sx, sy in (("front_left", 1, 1), ("front_right", 1, -1), ("back_left", -1, 1), ("back_right", -1, -1)):
         g = spec.geom(f"frame_column_{name}")
         g.pos = [sx * col_x, sy * 0.65, half_h]
         g.size = [0.08, 0.08, half_h]
-    spec.geom("frame_crossbeam").pos = [0, 0, beam_z]
+    spec.geom("frame_crossbeam").pos = [0, 0, z.beam]
     spec.geom("frame_crossbeam").size = [col_x + 0.1, 0.75, 0.08]
     fly_x = R + rig.inertia_disks.diameter / 2 + 0.3
     spec.geom("frame_base").size = [max(col_x, fly_x + rig.inertia_disks.diameter / 2) + 0.2, 1.0, 0.05]
     spec.geom("frame_base").pos = [-(fly_x + rig.inertia_disks.diameter / 2 - col_x) / 2, 0, 0.05]
 
-    # ---- inertia disks on the geared flywheel ---------------------------------------------------
+
+def _inertia_disks(spec, rig: Rig, z: _Heights) -> None:
+    """The inertia disks on the geared flywheel (none: the flywheel, its gearbox and housing removed)."""
     disks = rig.inertia_disks
+    R = rig.drum.diameter / 2
     fly = spec.body("inertia_disks")
     for g in [g for g in fly.geoms if g.name.startswith("inertia_disk_")]:
         spec.delete(g)
     if disks.count == 0:
         spec.delete(spec.equality("gearbox"))
         spec.delete(fly)
-    else:
-        rd = disks.diameter / 2
-        fly.pos = [-(R + rd + 0.3), 0, drum_z]
-        fly.mass = disks.count * disks.mass_each
-        stack = disks.count * disks.thickness + (disks.count - 1) * DISK_SPACING
-        fly.inertia = _spin_inertia(fly.mass, disks.count * disks.inertia_each, stack)
-        steel = spec.geom("drum_shell").rgba
-        for i in range(disks.count):
-            y = -stack / 2 + disks.thickness / 2 + i * (disks.thickness + DISK_SPACING)
-            fly.add_geom(name=f"inertia_disk_{i + 1}", type=GEOM.mjGEOM_CYLINDER, size=[rd, disks.thickness / 2, 0],
-                         pos=[0, y, 0], quat=[0.70710678, -0.70710678, 0, 0], contype=0, conaffinity=0,
-                         rgba=steel, density=0)
-        spec.geom("flywheel_shaft").size = [0.06, stack / 2 + 0.15, 0]
-        spec.geom("flywheel_mark").pos = [0.83 * rd, 0, 0]
-        spec.geom("flywheel_mark").size = [0.08, stack / 2 + 0.01, 0.02]
-        spec.joint("flywheel_spin").damping = [disks.bearing_damping, 0, 0]
-        eq = spec.equality("gearbox")
-        eq.data[:5] = [0.0, disks.gear_ratio, 0.0, 0.0, 0.0]
-        eq.solref = [disks.gearbox_time_constant, 1.0]
-        box = spec.geom("gearbox_housing")
-        box.pos = [fly.pos[0] / 2, max(rig.drum.width / 2 + 0.5, stack / 2 + 0.3), drum_z]
-        box.size = [abs(fly.pos[0]) / 2, 0.1, 0.2]
-    if disks.count == 0:
         spec.delete(spec.geom("gearbox_housing"))
-    return spec
+        return
+    rd = disks.diameter / 2
+    fly.pos = [-(R + rd + 0.3), 0, z.drum]
+    fly.mass = disks.count * disks.mass_each
+    stack = disks.count * disks.thickness + (disks.count - 1) * DISK_SPACING
+    fly.inertia = _spin_inertia(fly.mass, disks.count * disks.inertia_each, stack)
+    steel = spec.geom("drum_shell").rgba
+    for i in range(disks.count):
+        y = -stack / 2 + disks.thickness / 2 + i * (disks.thickness + DISK_SPACING)
+        fly.add_geom(name=f"inertia_disk_{i + 1}", type=GEOM.mjGEOM_CYLINDER, size=[rd, disks.thickness / 2, 0],
+                     pos=[0, y, 0], quat=[0.70710678, -0.70710678, 0, 0], contype=0, conaffinity=0,
+                     rgba=steel, density=0)
+    spec.geom("flywheel_shaft").size = [0.06, stack / 2 + 0.15, 0]
+    spec.geom("flywheel_mark").pos = [0.83 * rd, 0, 0]
+    spec.geom("flywheel_mark").size = [0.08, stack / 2 + 0.01, 0.02]
+    spec.joint("flywheel_spin").damping = [disks.bearing_damping, 0, 0]
+    eq = spec.equality("gearbox")
+    eq.data[:5] = [0.0, disks.gear_ratio, 0.0, 0.0, 0.0]
+    eq.solref = [disks.gearbox_time_constant, 1.0]
+    box = spec.geom("gearbox_housing")
+    box.pos = [fly.pos[0] / 2, max(rig.drum.width / 2 + 0.5, stack / 2 + 0.3), z.drum]
+    box.size = [abs(fly.pos[0]) / 2, 0.1, 0.2]
 
 
 def build_model(rig: Rig) -> mujoco.MjModel:
