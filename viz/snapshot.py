@@ -106,6 +106,66 @@ def _kill_group(proc: subprocess.Popen) -> None:
         pass
 
 
+def _connect(proc: subprocess.Popen, port: int, deadline: float, log_path: Path):
+    """The started viewer's client, once its gRPC server answers."""
+    from rerun.experimental import ViewerClient
+    if not wait_for_port("127.0.0.1", port, max(1.0, deadline - time.monotonic()), proc):
+        raise _viewer_failed(log_path, "did not start" if proc.poll() is None else
+                             f"exited with status {proc.returncode}")
+    url = f"rerun+http://127.0.0.1:{port}/proxy"
+    while True:
+        try:
+            client = ViewerClient.connect(url)
+            client.get_state()
+            return client
+        except Exception:  # noqa: BLE001 - the gRPC server is up, the viewer may not answer yet
+            if proc.poll() is not None:
+                raise _viewer_failed(log_path, f"exited with status {proc.returncode}") from None
+            if time.monotonic() > deadline:
+                raise _viewer_failed(log_path, "did not answer") from None
+            time.sleep(0.1)
+
+
+def _open_recording(client, proc: subprocess.Popen, rec_path: Path, timeline: str, deadline: float,
+                    timeout_s: float, log_path: Path):
+    """Open the recording in the viewer and wait until it is loaded; its entry with `timeline`."""
+    try:
+        opened = client.open(str(rec_path.resolve()))
+    except Exception as err:  # noqa: BLE001 - the viewer's one-line reason, unless it died
+        raise _viewer_gone(proc, log_path) or ValueError(
+            f"the viewer cannot open {rec_path}: {str(err).splitlines()[0][:200]}") from None
+    idle_since = None
+    while True:
+        state = client.get_state()
+        recs = [r for r in state.recordings if not opened.store_ids or r.store_id in opened.store_ids]
+        rec = next((r for r in recs if any(tl.name == timeline for tl in r.timelines)), None)
+        if not state.loading and rec is not None:
+            return rec
+        if not state.loading:                  # loaded, but no such timeline (yet): give it a moment
+            idle_since = idle_since or time.monotonic()
+            if time.monotonic() - idle_since > 3.0:
+                raise ValueError(f"{rec_path} is not a rerun recording with a '{timeline}' timeline")
+        if proc.poll() is not None:
+            raise _viewer_failed(log_path, f"exited with status {proc.returncode} while loading")
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"timed out after {timeout_s:g} s loading {rec_path} into the viewer")
+        time.sleep(0.05)
+
+
+def _settled_screenshot(client, max_size: int, deadline: float) -> bytes:
+    """A screenshot once two in a row are equal (the first is thrown away: it may miss data), or the last
+    one at the deadline."""
+    client.take_screenshot()
+    time.sleep(1.0)
+    prev = None
+    while True:
+        png = client.take_screenshot(max_size=max_size)
+        if (prev is not None and png == prev) or time.monotonic() > deadline:
+            return png
+        prev = png
+        time.sleep(0.3)
+
+
 def snapshot(recording_path, at_time_s: float, out_png, width: int = 1280, height: int = 720,
              timeout_s: float = 60.0, *, timeline: str = TIMELINE) -> Path:
     """Render ``recording_path`` with its default blueprint at ``at_time_s`` on ``timeline`` to ``out_png``.
@@ -128,7 +188,6 @@ def snapshot(recording_path, at_time_s: float, out_png, width: int = 1280, heigh
     out.parent.mkdir(parents=True, exist_ok=True)
 
     from PIL import Image
-    from rerun.experimental import ViewerClient
 
     exe = viewer_binary()
     deadline = time.monotonic() + float(timeout_s)
@@ -149,65 +208,14 @@ def snapshot(recording_path, at_time_s: float, out_png, width: int = 1280, heigh
         except OSError as err:
             raise RuntimeError(f"cannot start the rerun viewer {exe}: {err}") from None
         try:
-            if not wait_for_port("127.0.0.1", port, max(1.0, deadline - time.monotonic()), proc):
-                raise _viewer_failed(log_path, "did not start" if proc.poll() is None else
-                                     f"exited with status {proc.returncode}")
-            url = f"rerun+http://127.0.0.1:{port}/proxy"
-            client = None
-            while client is None:
-                try:
-                    client = ViewerClient.connect(url)
-                    client.get_state()
-                except Exception:  # noqa: BLE001 - the gRPC server is up, the viewer may not answer yet
-                    client = None
-                    if proc.poll() is not None:
-                        raise _viewer_failed(log_path, f"exited with status {proc.returncode}") from None
-                    if time.monotonic() > deadline:
-                        raise _viewer_failed(log_path, "did not answer") from None
-                    time.sleep(0.1)
-
-            try:
-                opened = client.open(str(rec_path.resolve()))
-            except Exception as err:  # noqa: BLE001 - the viewer's one-line reason, unless it died
-                raise _viewer_gone(proc, log_path) or ValueError(
-                    f"the viewer cannot open {rec_path}: {str(err).splitlines()[0][:200]}") from None
-            rec = None
-            idle_since = None
-            while True:
-                state = client.get_state()
-                recs = [r for r in state.recordings if not opened.store_ids or r.store_id in opened.store_ids]
-                rec = next((r for r in recs if any(tl.name == timeline for tl in r.timelines)), None)
-                if not state.loading and rec is not None:
-                    break
-                if not state.loading:                  # loaded, but no such timeline (yet): give it a moment
-                    idle_since = idle_since or time.monotonic()
-                    if time.monotonic() - idle_since > 3.0:
-                        break
-                if proc.poll() is not None:
-                    raise _viewer_failed(log_path, f"exited with status {proc.returncode} while loading")
-                if time.monotonic() > deadline:
-                    raise RuntimeError(f"timed out after {timeout_s:g} s loading {rec_path} into the viewer")
-                time.sleep(0.05)
-            if rec is None:
-                raise ValueError(f"{rec_path} is not a rerun recording with a '{timeline}' timeline")
+            client = _connect(proc, port, deadline, log_path)
+            rec = _open_recording(client, proc, rec_path, timeline, deadline, timeout_s, log_path)
             tl = next(tl for tl in rec.timelines if tl.name == timeline)
             start, end = (tl.start or 0) * 1e-9, (tl.end or 0) * 1e-9
             if not (start - 1e-9 <= t <= end + 1e-9):
                 raise ValueError(f"{t:g} s is outside the recording's {timeline} range {start:g} .. {end:g} s")
-
             client.set_time(timeline, duration=t, play_state="paused", recording=rec.store_id)
-            client.take_screenshot()                   # throw-away: the first frame may miss data
-            time.sleep(1.0)
-            prev = None
-            png = b""
-            while True:
-                png = client.take_screenshot(max_size=max(width, height))
-                if prev is not None and png == prev:
-                    break
-                if time.monotonic() > deadline:
-                    break                              # not settled, but the last frame is the best we have
-                prev = png
-                time.sleep(0.3)
+            png = _settled_screenshot(client, max(width, height), deadline)
         except ConnectionError as err:                 # a call while loading or rendering: did the viewer die?
             raise _viewer_gone(proc, log_path) or RuntimeError(
                 f"the headless rerun viewer stopped answering: {str(err).splitlines()[0][:200]}") from None
