@@ -328,21 +328,11 @@ def _si_value(key: str, value):
 
 def sweep(path: str | Path, out: Path, workers: int | None = None, cluster: str | None = None,
           executor: Executor | None = None, progress: bool = True) -> dict:
+    """Run the sweep file's cases into out/cases/<id> (the complete ones of an earlier run skipped), then
+    write sweep.parquet, sweep.png and sweep.json; returns sweep.json's content."""
     _check_workers(workers)
     doc = load_sweep(path)
-    scenario = doc["scenario"]
-    if scenario.endswith(".toml") and not Path(scenario).is_absolute():
-        candidate = Path(doc["_dir"]) / scenario
-        scenario = str(candidate) if candidate.is_file() else scenario
-    duration = None
-    if "duration" in doc:
-        from .units import to_si
-        try:
-            duration = to_si(doc["duration"], "s")
-        except ValueError as exc:
-            raise UserError(str(exc), file=doc["_file"], key="duration") from None
-        if not duration > 0:
-            raise UserError("must be positive", file=doc["_file"], key="duration")
+    scenario, duration = _sweep_scenario(doc)
     rerun = bool(doc.get("rerun", False))
     cases = expand_cases(doc)
     # validate every case before starting any (bad keys fail fast, nothing written)
@@ -378,44 +368,75 @@ def sweep(path: str | Path, out: Path, workers: int | None = None, cluster: str 
         else:
             (out / "cases" / f"{ids[i]}.error.txt").unlink(missing_ok=True)
 
-    if todo:
-        crashed = []
-        try:
-            with _executor(executor, workers, cluster) as ex:
-                pending = {ex.submit(run_case, scenario, cases[i], duration, str(out / "cases" / ids[i]), rerun): i
-                           for i in todo}
-                for fut in as_completed(pending):
-                    i = pending[fut]
-                    try:
-                        report(i, fut.result())
-                    except BrokenProcessPool:
-                        crashed.append(i)
-                    except Exception as exc:  # a worker lost on a cluster
-                        report(i, {"error": f"{type(exc).__name__}: {exc}"})
-        except BaseException:              # interrupted: a worker stopped while writing leaves its temporary folder
-            for partial in (out / "cases").glob(".*.partial-*"):
-                shutil.rmtree(partial, ignore_errors=True)
-            raise
-        for i in crashed:                  # which case crashed the pool: rerun them one by one, alone
-            with _executor(None, 1, None) as solo:
-                try:
-                    report(i, solo.submit(run_case, scenario, cases[i], duration, str(out / "cases" / ids[i]),
-                                          rerun).result())
-                except BrokenProcessPool:
-                    report(i, {"error": "the worker process crashed (no Python exception)"})
+    def submit(ex, i):
+        return ex.submit(run_case, scenario, cases[i], duration, str(out / "cases" / ids[i]), rerun)
 
+    if todo:
+        _run_cases(todo, submit, report, executor, workers, cluster, out)
     table = sweep_table(cases, ids, results)
     pq.write_table(table, out / "sweep.parquet")
-    plot = doc.get("plot", {})
-    default = ("stopping_distance_m", "stopping_time_s", "peak_tire_force_n", "force_tracking_rms_n")
-    figures = plot.get("figures") or [n for n in default if n in table.column_names][:2]
-    x = plot.get("x") or (list(doc.get("grid", {})) + list(doc.get("zip", {})) + list(doc.get("random", {}).get("params", {})))[0]
-    plot_sweep(table, x, plot.get("hue"), figures, out / "sweep.png")
+    _sweep_figure(doc, table, out / "sweep.png")
     failed = [ids[i] for i, r in sorted(results.items()) if "error" in r]
     info = {"sweep": doc["_file"], "cases": n_total, "ran": len(todo), "failed": failed,
             "wall_time_s": time.perf_counter() - t0}
     (out / "sweep.json").write_text(json.dumps(info, indent=2) + "\n")
     return info
+
+
+def _sweep_scenario(doc: dict) -> tuple[str, float | None]:
+    """The sweep's scenario (a relative .toml found beside the sweep file) and its duration [s] (None: the
+    scenario's)."""
+    scenario = doc["scenario"]
+    if scenario.endswith(".toml") and not Path(scenario).is_absolute():
+        candidate = Path(doc["_dir"]) / scenario
+        scenario = str(candidate) if candidate.is_file() else scenario
+    if "duration" not in doc:
+        return scenario, None
+    from .units import to_si
+    try:
+        duration = to_si(doc["duration"], "s")
+    except ValueError as exc:
+        raise UserError(str(exc), file=doc["_file"], key="duration") from None
+    if not duration > 0:
+        raise UserError("must be positive", file=doc["_file"], key="duration")
+    return scenario, duration
+
+
+def _run_cases(todo, submit, report, executor, workers, cluster, out: Path) -> None:
+    """The cases `todo` on the executor, each result to `report`; the cases that crashed the process pool
+    rerun one by one, alone; an interruption removes the half-written case folders."""
+    crashed = []
+    try:
+        with _executor(executor, workers, cluster) as ex:
+            pending = {submit(ex, i): i for i in todo}
+            for fut in as_completed(pending):
+                i = pending[fut]
+                try:
+                    report(i, fut.result())
+                except BrokenProcessPool:
+                    crashed.append(i)
+                except Exception as exc:  # a worker lost on a cluster
+                    report(i, {"error": f"{type(exc).__name__}: {exc}"})
+    except BaseException:              # interrupted: a worker stopped while writing leaves its temporary folder
+        for partial in (out / "cases").glob(".*.partial-*"):
+            shutil.rmtree(partial, ignore_errors=True)
+        raise
+    for i in crashed:                  # which case crashed the pool: rerun them one by one, alone
+        with _executor(None, 1, None) as solo:
+            try:
+                report(i, submit(solo, i).result())
+            except BrokenProcessPool:
+                report(i, {"error": "the worker process crashed (no Python exception)"})
+
+
+def _sweep_figure(doc: dict, table: pa.Table, path: Path) -> None:
+    """sweep.png: the sweep file's [plot] figures (default: two of the landing figures) against its x (default
+    the first swept key)."""
+    plot = doc.get("plot", {})
+    default = ("stopping_distance_m", "stopping_time_s", "peak_tire_force_n", "force_tracking_rms_n")
+    figures = plot.get("figures") or [n for n in default if n in table.column_names][:2]
+    x = plot.get("x") or (list(doc.get("grid", {})) + list(doc.get("zip", {})) + list(doc.get("random", {}).get("params", {})))[0]
+    plot_sweep(table, x, plot.get("hue"), figures, path)
 
 
 def sweep_table(cases, ids, results) -> pa.Table:
