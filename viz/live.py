@@ -100,21 +100,8 @@ class LiveRecording:
 
         self.url: str | None = None
         sinks: list = []
-        if spawn:
-            self.url = grpc_url(int(spawn_port))
-            if not port_open("127.0.0.1", int(spawn_port), 0.3):
-                rr.spawn(port=int(spawn_port), connect=False, hide_welcome_screen=True,
-                         executable_path=viewer_binary())
-                if not wait_for_port("127.0.0.1", int(spawn_port), 20.0):
-                    raise ConnectionError(f"the spawned rerun viewer does not listen on 127.0.0.1:{spawn_port}")
-            sinks.append(rr.GrpcSink(self.url))
-        elif connect is not None:
-            self.url = grpc_url(connect)
-            host, port = host_port(self.url)
-            if not port_open(host, port, connect_timeout_s):
-                raise ConnectionError(f"no rerun viewer or server at {self.url} (nothing listens on {host}:{port}); "
-                                      f"start one with `rerun` or `rerun --serve-grpc`, or use spawn")
-            sinks.append(rr.GrpcSink(self.url))
+        if spawn or connect is not None:
+            sinks.append(self._viewer_sink(spawn, connect, int(spawn_port), connect_timeout_s))
         self.path = Path(path) if path is not None else None
         self._part = None
         if self.path is not None:
@@ -140,6 +127,23 @@ class LiveRecording:
         except BaseException:
             self.close(discard=True)
             raise
+
+    def _viewer_sink(self, spawn: bool, connect, spawn_port: int, connect_timeout_s: float) -> "rr.GrpcSink":
+        """The sink to a viewer: one spawned on spawn_port (unless one listens there already), or the one at
+        `connect`, which must listen."""
+        if spawn:
+            self.url = grpc_url(spawn_port)
+            if not port_open("127.0.0.1", spawn_port, 0.3):
+                rr.spawn(port=spawn_port, connect=False, hide_welcome_screen=True, executable_path=viewer_binary())
+                if not wait_for_port("127.0.0.1", spawn_port, 20.0):
+                    raise ConnectionError(f"the spawned rerun viewer does not listen on 127.0.0.1:{spawn_port}")
+            return rr.GrpcSink(self.url)
+        self.url = grpc_url(connect)
+        host, port = host_port(self.url)
+        if not port_open(host, port, connect_timeout_s):
+            raise ConnectionError(f"no rerun viewer or server at {self.url} (nothing listens on {host}:{port}); "
+                                  f"start one with `rerun` or `rerun --serve-grpc`, or use spawn")
+        return rr.GrpcSink(self.url)
 
     # --------------------------------------------------------------------------------------------
     def _after_last(self, key: str, ns: np.ndarray, what: str) -> None:
