@@ -498,67 +498,78 @@ class _Reproduction:
                       f"{self.workers} workers" + (f", {len(jobs)} scenario run(s) on a background process)"
                                                    if runs.pool else ")"))
         try:
-            for fixture, key in (("free", "margins"), ("locked", "margins-locked"), ("spring", "margins-spring")):
-                label = P.r1_label(fixture, self.fixture_rig(fixture))
-                self.docs[key] = self.step(f"R1 analyze margins ({label})", lambda fx=fixture: self.r1(fx),
-                                           P.r1_template(label), self.cmd_margins(fixture))
-            cmd = self.cmd_margins_amplitudes()
-            if self.quick:
-                self.skip("R1 analyze margins (valve amplitudes)", P.R1_AMPLITUDE_TEMPLATE, cmd)
-            elif self.docs.get("margins") is not None:
-                self.step("R1 analyze margins (valve amplitudes)", self.r1_amplitudes, P.R1_AMPLITUDE_TEMPLATE, cmd)
-            for fixture, key in (("free", "closed-loop"), ("locked", "closed-loop-locked"),
-                                 ("spring", "closed-loop-spring")):
-                label = P.r2_label(fixture, LEG_MEAN if fixture == "free" else 0.0, self.fixture_rig(fixture))
-                self.docs[key] = self.step(f"R2 analyze closed-loop ({label})", lambda fx=fixture: self.r2(fx),
-                                           P.r2_template(label), self.cmd_closed_loop(fixture))
-            cmd = self.cmd_loop_means()
-            if self.quick:
-                self.skip("R2 the loop across the mean load", P.LOAD_TEMPLATE, cmd)
-            elif self.docs.get("closed-loop") is not None and self.docs.get("margins") is not None:
-                self.step("R2 the loop across the mean load", self.r2_means, P.LOAD_TEMPLATE, cmd)
+            self.r1_r2_rows()
             self.docs["gear-response"] = self.step("R3 analyze gear-response", self.r3, P.R3_TEMPLATE, self.cmd_gear())
-            cl = self.docs.get("closed-loop")
-            if cl is not None:
-                self.docs["capability"] = self.step("R4 analyze capability", lambda: self.r4(cl), P.R4_TEMPLATE,
-                                                    self.cmd_capability())
-            else:
-                self.rows += failed_rows(P.R4_TEMPLATE, self.cmd_capability(), "R2's closed-loop tests failed")
-            for variant, criterion in R4_VARIANTS.items():
-                template, cmd = P.r4_variant_template(criterion), self.cmd_capability(variant=variant)
-                if cl is None:
-                    self.rows += failed_rows(template, cmd, "R2's closed-loop tests failed")
-                elif variant == "pitch" and self.quick:
-                    self.skip(f"R4 analyze capability --demand {variant}", template, cmd)
-                else:
-                    self.docs[f"capability-{variant}"] = self.step(
-                        f"R4 analyze capability ({variant})", lambda v=variant: self.r4_variant(cl, v), template, cmd)
-            for dec in ("braking", "quasi-steady"):
-                cap = self.docs.get(RUNS_CAPABILITY[dec])
-                if self.quick:
-                    self.skip(f"R4 analyze envelope-runs ({dec})", P.r4_runs_template(dec), self.cmd_envelope_runs(dec))
-                elif cap is not None:
-                    self.docs[f"envelope-runs-{dec}"] = self.step(
-                        f"R4 analyze envelope-runs ({dec})", lambda dec=dec, cap=cap: self.r4_runs(cap, dec),
-                        P.r4_runs_template(dec), self.cmd_envelope_runs(dec))
-            self.step("R5 run landing-dry-55", lambda: self.r5(runs), P.R5_TEMPLATE, self.cmd_run(None))
-            if self.quick:
-                windows = [w for w, _, _ in P.R6_WINDOWS]
-                self.skip("R6 run irregular-5mm-10m-60", P.r6_template(),
-                          [self.cmd_run(1.0, w) for w in windows for _ in range(2)])
-                for f in P.R7_MASS_FACTORS:
-                    self.skip(f"R7 mass x{f:g}", P.r7_template(f),
-                              [self.cmd_run(f, w) for w in windows] + [self.cmd_run(f), self.cmd_capability(f)])
-            else:
-                base = self.step("R6 run irregular-5mm-10m-60", lambda: self.r6(runs), P.r6_template(),
-                                 self.cmd_run(1.0, (19, 25)))
-                self.r7(runs, base, cl)
+            self.r4_rows(self.docs.get("closed-loop"))
+            self.r5_r7_rows(runs, self.docs.get("closed-loop"))
         except BaseException:
             runs.close(cancel=True)
             raise
         runs.close()
         order = {i: k for k, i in enumerate(IDS)}
         self.rows.sort(key=lambda r: order.get(r.id, len(IDS)))      # stable: within an id, as made
+
+    def r1_r2_rows(self) -> None:
+        """R1's margins and R2's closed-loop tests on the three set-ups, the valve amplitudes, the mean loads."""
+        for fixture, key in (("free", "margins"), ("locked", "margins-locked"), ("spring", "margins-spring")):
+            label = P.r1_label(fixture, self.fixture_rig(fixture))
+            self.docs[key] = self.step(f"R1 analyze margins ({label})", lambda fx=fixture: self.r1(fx),
+                                       P.r1_template(label), self.cmd_margins(fixture))
+        cmd = self.cmd_margins_amplitudes()
+        if self.quick:
+            self.skip("R1 analyze margins (valve amplitudes)", P.R1_AMPLITUDE_TEMPLATE, cmd)
+        elif self.docs.get("margins") is not None:
+            self.step("R1 analyze margins (valve amplitudes)", self.r1_amplitudes, P.R1_AMPLITUDE_TEMPLATE, cmd)
+        for fixture, key in (("free", "closed-loop"), ("locked", "closed-loop-locked"),
+                             ("spring", "closed-loop-spring")):
+            label = P.r2_label(fixture, LEG_MEAN if fixture == "free" else 0.0, self.fixture_rig(fixture))
+            self.docs[key] = self.step(f"R2 analyze closed-loop ({label})", lambda fx=fixture: self.r2(fx),
+                                       P.r2_template(label), self.cmd_closed_loop(fixture))
+        cmd = self.cmd_loop_means()
+        if self.quick:
+            self.skip("R2 the loop across the mean load", P.LOAD_TEMPLATE, cmd)
+        elif self.docs.get("closed-loop") is not None and self.docs.get("margins") is not None:
+            self.step("R2 the loop across the mean load", self.r2_means, P.LOAD_TEMPLATE, cmd)
+
+    def r4_rows(self, cl: dict | None) -> None:
+        """R4's capability envelopes (and their variants, the envelope runs) from R2's closed-loop tests."""
+        if cl is not None:
+            self.docs["capability"] = self.step("R4 analyze capability", lambda: self.r4(cl), P.R4_TEMPLATE,
+                                                self.cmd_capability())
+        else:
+            self.rows += failed_rows(P.R4_TEMPLATE, self.cmd_capability(), "R2's closed-loop tests failed")
+        for variant, criterion in R4_VARIANTS.items():
+            template, cmd = P.r4_variant_template(criterion), self.cmd_capability(variant=variant)
+            if cl is None:
+                self.rows += failed_rows(template, cmd, "R2's closed-loop tests failed")
+            elif variant == "pitch" and self.quick:
+                self.skip(f"R4 analyze capability --demand {variant}", template, cmd)
+            else:
+                self.docs[f"capability-{variant}"] = self.step(
+                    f"R4 analyze capability ({variant})", lambda v=variant: self.r4_variant(cl, v), template, cmd)
+        for dec in ("braking", "quasi-steady"):
+            cap = self.docs.get(RUNS_CAPABILITY[dec])
+            if self.quick:
+                self.skip(f"R4 analyze envelope-runs ({dec})", P.r4_runs_template(dec), self.cmd_envelope_runs(dec))
+            elif cap is not None:
+                self.docs[f"envelope-runs-{dec}"] = self.step(
+                    f"R4 analyze envelope-runs ({dec})", lambda dec=dec, cap=cap: self.r4_runs(cap, dec),
+                    P.r4_runs_template(dec), self.cmd_envelope_runs(dec))
+
+    def r5_r7_rows(self, runs, cl: dict | None) -> None:
+        """R5's landing, R6's irregular runway and R7's heavier aircraft (scenario runs)."""
+        self.step("R5 run landing-dry-55", lambda: self.r5(runs), P.R5_TEMPLATE, self.cmd_run(None))
+        if self.quick:
+            windows = [w for w, _, _ in P.R6_WINDOWS]
+            self.skip("R6 run irregular-5mm-10m-60", P.r6_template(),
+                      [self.cmd_run(1.0, w) for w in windows for _ in range(2)])
+            for f in P.R7_MASS_FACTORS:
+                self.skip(f"R7 mass x{f:g}", P.r7_template(f),
+                          [self.cmd_run(f, w) for w in windows] + [self.cmd_run(f), self.cmd_capability(f)])
+        else:
+            base = self.step("R6 run irregular-5mm-10m-60", lambda: self.r6(runs), P.r6_template(),
+                             self.cmd_run(1.0, (19, 25)))
+            self.r7(runs, base, cl)
 
 
 def reproduce(out: str | Path = "runs/reproduce", *, quick: bool = False, rig: str = "baseline", workers: int = 2,
