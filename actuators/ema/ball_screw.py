@@ -33,23 +33,13 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from ._validation import check_fields
 
 __all__ = [
     "BS_LEAD", "BS_I_RS", "BS_M_RS", "BS_K_S", "BS_C_S", "BS_ETA", "BS_C_VR", "BS_C_VX", "BS_OMEGA_S",
     "BS_N_PARAMS", "BallScrewParams", "screw_force", "friction_torque", "screw_accelerations",
 ]
-
-BS_LEAD = 0
-BS_I_RS = 1
-BS_M_RS = 2
-BS_K_S = 3
-BS_C_S = 4
-BS_ETA = 5
-BS_C_VR = 6
-BS_C_VX = 7
-BS_OMEGA_S = 8
-BS_N_PARAMS = 9
 
 _TWO_PI = 2.0 * math.pi
 
@@ -89,17 +79,21 @@ class BallScrewParams:
         )
 
     def as_array(self) -> np.ndarray:
-        p = np.empty(BS_N_PARAMS, dtype=np.float64)
-        p[BS_LEAD] = self.lead
-        p[BS_I_RS] = self.i_rs
-        p[BS_M_RS] = self.m_rs
-        p[BS_K_S] = self.k_s
-        p[BS_C_S] = self.c_s
-        p[BS_ETA] = self.eta_s
-        p[BS_C_VR] = self.c_vr
-        p[BS_C_VX] = self.c_vx
-        p[BS_OMEGA_S] = self.omega_s
-        return p
+        return BS.pack(self)
+
+
+# BallScrewParams.as_array() layout and its index constants
+BS = Layout.of(BallScrewParams)
+BS_LEAD = BS["lead"]          # m/rev
+BS_I_RS = BS["i_rs"]          # kg m^2, rotating inertia
+BS_M_RS = BS["m_rs"]          # kg, translating mass
+BS_K_S = BS["k_s"]            # N/m, axial stiffness
+BS_C_S = BS["c_s"]            # N s/m, axial damping
+BS_ETA = BS["eta_s"]          # -, forward efficiency
+BS_C_VR = BS["c_vr"]          # N m s/rad, rotational viscous friction
+BS_C_VX = BS["c_vx"]          # N s/m, ram seal viscous friction
+BS_OMEGA_S = BS["omega_s"]    # rad/s, sign-regularisation speed of the screw
+BS_N_PARAMS = BS.n
 
 
 @njit(cache=True)

@@ -64,6 +64,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from ._validation import check_fields
 
 __all__ = [
@@ -73,24 +74,6 @@ __all__ = [
     "flux_linkage", "back_emf", "park", "inv_park", "electromagnetic_torque", "current_derivatives",
     "winding_temperature_rate", "rotor_acceleration", "inductance_matrix", "electrical_derivatives",
 ]
-
-MOT_POLE_PAIRS = 0
-MOT_LAMBDA_M = 1
-MOT_R_20 = 2
-MOT_T_REF = 3
-MOT_ALPHA_CU = 4
-MOT_L_S = 5
-MOT_M = 6
-MOT_L_LEAK = 7
-MOT_I_M = 8
-MOT_C_VISC = 9
-MOT_K_M = 10
-MOT_C_M = 11
-MOT_C_TH = 12
-MOT_R_TH = 13
-MOT_T_AMB = 14
-MOT_OPEN_PHASE = 15     # -1 healthy; 0, 1, 2: phase a, b, c open (fault)
-MOT_N_PARAMS = 16
 
 _TWO_PI_3 = 2.0 * math.pi / 3.0
 
@@ -153,24 +136,7 @@ class BldcMotorParams:
 
     def as_array(self) -> np.ndarray:
         """Float64 parameter array for the kernels, indexed by the MOT_* constants."""
-        p = np.empty(MOT_N_PARAMS, dtype=np.float64)
-        p[MOT_POLE_PAIRS] = self.pole_pairs
-        p[MOT_LAMBDA_M] = self.lambda_m
-        p[MOT_R_20] = self.r_20
-        p[MOT_T_REF] = self.t_ref
-        p[MOT_ALPHA_CU] = self.alpha_cu
-        p[MOT_L_S] = self.l_s
-        p[MOT_M] = self.m_mutual
-        p[MOT_L_LEAK] = self.l_leak
-        p[MOT_I_M] = self.i_m
-        p[MOT_C_VISC] = self.c_visc
-        p[MOT_K_M] = self.k_m
-        p[MOT_C_M] = self.c_m
-        p[MOT_C_TH] = self.c_th
-        p[MOT_R_TH] = self.r_th
-        p[MOT_T_AMB] = self.t_amb
-        p[MOT_OPEN_PHASE] = self.open_phase
-        return p
+        return MOT.pack(self)
 
     @property
     def torque_constant(self) -> float:
@@ -185,6 +151,27 @@ class BldcMotorParams:
     def resistance(self, t_w: float) -> float:
         """R(T_w) [ohm]."""
         return self.r_20 * (1.0 + self.alpha_cu * (t_w - self.t_ref))
+
+
+# BldcMotorParams.as_array() layout and its index constants
+MOT = Layout.of(BldcMotorParams)
+MOT_POLE_PAIRS = MOT["pole_pairs"]    # -
+MOT_LAMBDA_M = MOT["lambda_m"]        # Wb, PM flux linkage amplitude per phase
+MOT_R_20 = MOT["r_20"]                # ohm, phase resistance at t_ref
+MOT_T_REF = MOT["t_ref"]              # K
+MOT_ALPHA_CU = MOT["alpha_cu"]        # 1/K
+MOT_L_S = MOT["l_s"]                  # H, self (magnetising) inductance
+MOT_M = MOT["m_mutual"]               # H, mutual inductance magnitude
+MOT_L_LEAK = MOT["l_leak"]            # H, leakage inductance
+MOT_I_M = MOT["i_m"]                  # kg m^2, rotor inertia
+MOT_C_VISC = MOT["c_visc"]            # N m s/rad, rotor viscous friction
+MOT_K_M = MOT["k_m"]                  # N m/rad, shaft torsional stiffness to the gear shaft
+MOT_C_M = MOT["c_m"]                  # N m s/rad, its damping
+MOT_C_TH = MOT["c_th"]                # J/K, winding heat capacity
+MOT_R_TH = MOT["r_th"]                # K/W, winding-to-ambient thermal resistance
+MOT_T_AMB = MOT["t_amb"]              # K, ambient temperature
+MOT_OPEN_PHASE = MOT["open_phase"]    # -1 healthy; 0, 1, 2: phase a, b, c open (fault)
+MOT_N_PARAMS = MOT.n
 
 
 def inductance_matrix(p: np.ndarray) -> np.ndarray:

@@ -64,6 +64,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from ._validation import check_fields
 
 __all__ = [
@@ -74,24 +75,6 @@ __all__ = [
     "sliding_capacity", "adhering_capacity", "brake_torque", "brake_torque_hold", "brake_mode",
     "MODE_SLIDING", "MODE_STICK", "MODE_BREAKAWAY",
 ]
-
-PAD_GAP = 0
-PAD_K = 1
-PAD_C = 2
-PAD_N_PARAMS = 3
-
-STK_M_EB = 0
-STK_K_EB = 1
-STK_F_PRELOAD = 2
-STK_C_EB = 3
-STK_K_STOP = 4
-STK_C_STOP = 5
-STK_F_EB = 6
-STK_F_EB_STAR = 7
-STK_R_EFF = 8
-STK_N_FACES = 9
-STK_OMEGA_STICK = 10
-STK_N_PARAMS = 11
 
 MODE_SLIDING = 0
 MODE_STICK = 1
@@ -119,11 +102,15 @@ class PadContactParams:
         )
 
     def as_array(self) -> np.ndarray:
-        p = np.empty(PAD_N_PARAMS, dtype=np.float64)
-        p[PAD_GAP] = self.gap
-        p[PAD_K] = self.k_pad
-        p[PAD_C] = self.c_pad
-        return p
+        return PAD.pack(self)
+
+
+# PadContactParams.as_array() layout and its index constants
+PAD = Layout.of(PadContactParams)
+PAD_GAP = PAD["gap"]          # m, initial pad gap
+PAD_K = PAD["k_pad"]          # N/m, contact stiffness
+PAD_C = PAD["c_pad"]          # N s/m, contact damping
+PAD_N_PARAMS = PAD.n
 
 
 @dataclass(frozen=True)
@@ -168,19 +155,7 @@ class BrakeStackParams:
         )
 
     def as_array(self) -> np.ndarray:
-        p = np.empty(STK_N_PARAMS, dtype=np.float64)
-        p[STK_M_EB] = self.m_eb
-        p[STK_K_EB] = self.k_eb
-        p[STK_F_PRELOAD] = self.f_preload
-        p[STK_C_EB] = self.c_eb
-        p[STK_K_STOP] = self.k_stop
-        p[STK_C_STOP] = self.c_stop
-        p[STK_F_EB] = self.f_eb
-        p[STK_F_EB_STAR] = self.f_eb_star
-        p[STK_R_EFF] = self.r_eff
-        p[STK_N_FACES] = self.n_faces
-        p[STK_OMEGA_STICK] = self.omega_stick
-        return p
+        return STK.pack(self)
 
     @property
     def torque_per_newton(self) -> float:
@@ -190,6 +165,22 @@ class BrakeStackParams:
     def clamp_for_torque(self, torque: float) -> float:
         """Clamp force F_n [N] that gives the sliding torque `torque` [N m]."""
         return max(torque, 0.0) / self.torque_per_newton
+
+
+# BrakeStackParams.as_array() layout and its index constants
+STK = Layout.of(BrakeStackParams)
+STK_M_EB = STK["m_eb"]                # kg, translating disk mass
+STK_K_EB = STK["k_eb"]                # N/m, return spring + stack axial stiffness
+STK_F_PRELOAD = STK["f_preload"]      # N, return-spring preload F*
+STK_C_EB = STK["c_eb"]                # N s/m, stack damping
+STK_K_STOP = STK["k_stop"]            # N/m, retracted-stop penalty stiffness
+STK_C_STOP = STK["c_stop"]            # N s/m, retracted-stop penalty damping
+STK_F_EB = STK["f_eb"]                # -, sliding friction coefficient
+STK_F_EB_STAR = STK["f_eb_star"]      # -, adhering friction coefficient
+STK_R_EFF = STK["r_eff"]              # m, mean friction radius
+STK_N_FACES = STK["n_faces"]          # -, number of friction faces
+STK_OMEGA_STICK = STK["omega_stick"]  # rad/s, standstill threshold of the wheel speed
+STK_N_PARAMS = STK.n
 
 
 @njit(cache=True)

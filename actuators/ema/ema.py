@@ -53,6 +53,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from . import ball_screw as bs
 from . import bldc_motor as bm
 from . import brake_stack as st
@@ -76,33 +77,6 @@ __all__ = [
     "ema_initial_state", "check_rates", "ema_step", "ema_step_current", "ema_step_locked",
     "quantize", "Ema",
 ]
-
-# ---- control parameter indices -------------------------------------------------------------
-CTL_F_CURRENT = 0
-CTL_KP_I = 1
-CTL_KI_I = 2
-CTL_I_MAX = 3
-CTL_F_FORCE = 4
-CTL_KP_F = 5
-CTL_KI_F = 6
-CTL_KV = 7
-CTL_F_CONTACT = 8
-CTL_LC_WN = 9
-CTL_LC_ZETA = 10
-CTL_LC_BITS = 11
-CTL_LC_RANGE = 12
-CTL_I_BITS = 13
-CTL_I_RANGE = 14
-CTL_N_PARAMS = 15
-
-# ---- offsets of the component blocks in the EMA parameter array -----------------------------
-EMA_OFF_MOT = 0
-EMA_OFF_INV = EMA_OFF_MOT + bm.MOT_N_PARAMS
-EMA_OFF_GB = EMA_OFF_INV + inv.INV_N_PARAMS
-EMA_OFF_BS = EMA_OFF_GB + gb.GB_N_PARAMS
-EMA_OFF_PAD = EMA_OFF_BS + bs.BS_N_PARAMS
-EMA_OFF_CTL = EMA_OFF_PAD + st.PAD_N_PARAMS
-EMA_N_PARAMS = EMA_OFF_CTL + CTL_N_PARAMS
 
 # ---- state indices: continuous (integrated) first, then the discrete controller memory ------
 EMA_S_IA = 0        # phase currents [A]
@@ -204,23 +178,27 @@ class EmaControlParams:
         )
 
     def as_array(self) -> np.ndarray:
-        p = np.empty(CTL_N_PARAMS, dtype=np.float64)
-        p[CTL_F_CURRENT] = self.f_current
-        p[CTL_KP_I] = self.kp_i
-        p[CTL_KI_I] = self.ki_i
-        p[CTL_I_MAX] = self.i_max
-        p[CTL_F_FORCE] = self.f_force
-        p[CTL_KP_F] = self.kp_f
-        p[CTL_KI_F] = self.ki_f
-        p[CTL_KV] = self.kv
-        p[CTL_F_CONTACT] = self.f_contact
-        p[CTL_LC_WN] = self.lc_wn
-        p[CTL_LC_ZETA] = self.lc_zeta
-        p[CTL_LC_BITS] = self.lc_bits
-        p[CTL_LC_RANGE] = self.lc_range
-        p[CTL_I_BITS] = self.i_bits
-        p[CTL_I_RANGE] = self.i_range
-        return p
+        return CTL.pack(self)
+
+
+# ---- EmaControlParams.as_array() layout and its index constants -------------------------------
+CTL = Layout.of(EmaControlParams)
+CTL_F_CURRENT = CTL["f_current"]      # Hz, current-loop rate
+CTL_KP_I = CTL["kp_i"]                # V/A, current PI
+CTL_KI_I = CTL["ki_i"]                # V/(A s)
+CTL_I_MAX = CTL["i_max"]              # A, current limit
+CTL_F_FORCE = CTL["f_force"]          # Hz, force-loop rate
+CTL_KP_F = CTL["kp_f"]                # A/N, force PI
+CTL_KI_F = CTL["ki_f"]                # A/(N s)
+CTL_KV = CTL["kv"]                    # A s/rad, speed damping
+CTL_F_CONTACT = CTL["f_contact"]      # N, contact threshold of the force integrator
+CTL_LC_WN = CTL["lc_wn"]              # rad/s, load-cell second order
+CTL_LC_ZETA = CTL["lc_zeta"]          # -
+CTL_LC_BITS = CTL["lc_bits"]          # -, force A/D bits
+CTL_LC_RANGE = CTL["lc_range"]        # N, force A/D range (bipolar +-range)
+CTL_I_BITS = CTL["i_bits"]            # -, phase-current A/D bits
+CTL_I_RANGE = CTL["i_range"]          # A, phase-current A/D range
+CTL_N_PARAMS = CTL.n
 
 
 @dataclass(frozen=True)
@@ -248,10 +226,7 @@ class EmaParams:
 
     def as_array(self) -> np.ndarray:
         """Flat float64 array: motor, inverter, gearbox, screw, pad, control blocks (EMA_OFF_*)."""
-        return np.concatenate([
-            self.motor.as_array(), self.inverter.as_array(), self.gearbox.as_array(),
-            self.screw.as_array(), self.pad.as_array(), self.control.as_array(),
-        ])
+        return EMA.pack(self)
 
     @property
     def ram_per_motor_rad(self) -> float:
@@ -262,6 +237,18 @@ class EmaParams:
     def force_per_amp(self) -> float:
         """Steady forward-driving ram force per ampere of i_q, K_t eta_gb eta_s / (lead/(2 pi tau)) [N/A]."""
         return self.motor.torque_constant * self.gearbox.eta_gb * self.screw.eta_s / self.ram_per_motor_rad
+
+
+# ---- EmaParams.as_array() layout: the component blocks, their offsets ---------------------------
+EMA = Layout(("motor", bm.MOT), ("inverter", inv.INV), ("gearbox", gb.GB), ("screw", bs.BS),
+             ("pad", st.PAD), ("control", CTL))
+EMA_OFF_MOT = EMA["motor"]         # BldcMotorParams.as_array()
+EMA_OFF_INV = EMA["inverter"]      # InverterParams.as_array()
+EMA_OFF_GB = EMA["gearbox"]        # GearboxParams.as_array()
+EMA_OFF_BS = EMA["screw"]          # BallScrewParams.as_array()
+EMA_OFF_PAD = EMA["pad"]           # PadContactParams.as_array()
+EMA_OFF_CTL = EMA["control"]       # EmaControlParams.as_array()
+EMA_N_PARAMS = EMA.n
 
 
 def ema_initial_state(p: np.ndarray, t_w0: float | None = None) -> np.ndarray:

@@ -35,22 +35,13 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from ._validation import check_fields
 
 __all__ = [
     "GB_RATIO", "GB_I_GB", "GB_K_GB", "GB_C_GB", "GB_ETA", "GB_C_V", "GB_T_DRAG", "GB_OMEGA_S",
     "GB_N_PARAMS", "GearboxParams", "mesh_torque", "friction_torque", "gear_acceleration",
 ]
-
-GB_RATIO = 0
-GB_I_GB = 1
-GB_K_GB = 2
-GB_C_GB = 3
-GB_ETA = 4
-GB_C_V = 5
-GB_T_DRAG = 6
-GB_OMEGA_S = 7
-GB_N_PARAMS = 8
 
 
 @dataclass(frozen=True)
@@ -86,16 +77,20 @@ class GearboxParams:
         )
 
     def as_array(self) -> np.ndarray:
-        p = np.empty(GB_N_PARAMS, dtype=np.float64)
-        p[GB_RATIO] = self.ratio
-        p[GB_I_GB] = self.i_gb
-        p[GB_K_GB] = self.k_gb
-        p[GB_C_GB] = self.c_gb
-        p[GB_ETA] = self.eta_gb
-        p[GB_C_V] = self.c_v
-        p[GB_T_DRAG] = self.t_drag
-        p[GB_OMEGA_S] = self.omega_s
-        return p
+        return GB.pack(self)
+
+
+# GearboxParams.as_array() layout and its index constants
+GB = Layout.of(GearboxParams)
+GB_RATIO = GB["ratio"]        # -, tau = omega_gb/omega_rs
+GB_I_GB = GB["i_gb"]          # kg m^2, input-side inertia
+GB_K_GB = GB["k_gb"]          # N m/rad, mesh stiffness on the output side
+GB_C_GB = GB["c_gb"]          # N m s/rad, mesh damping
+GB_ETA = GB["eta_gb"]         # -, forward efficiency
+GB_C_V = GB["c_v"]            # N m s/rad, viscous friction on the input
+GB_T_DRAG = GB["t_drag"]      # N m, no-load drag torque
+GB_OMEGA_S = GB["omega_s"]    # rad/s, sign-regularisation speed on the input
+GB_N_PARAMS = GB.n
 
 
 @njit(cache=True)

@@ -50,6 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from ._validation import check_fields
 
 __all__ = [
@@ -58,14 +59,6 @@ __all__ = [
     "pole_voltages_switching", "pole_voltages", "voltage_limit", "hall_observer_derivatives",
     "hall_sector",
 ]
-
-INV_V_DC = 0
-INV_F_CARRIER = 1
-INV_SWITCHING = 2
-INV_M_MAX = 3
-INV_HALL_WN = 4
-INV_HALL_ZETA = 5
-INV_N_PARAMS = 6
 
 
 @dataclass(frozen=True)
@@ -96,14 +89,18 @@ class InverterParams:
         )
 
     def as_array(self) -> np.ndarray:
-        p = np.empty(INV_N_PARAMS, dtype=np.float64)
-        p[INV_V_DC] = self.v_dc
-        p[INV_F_CARRIER] = self.f_carrier
-        p[INV_SWITCHING] = self.switching
-        p[INV_M_MAX] = self.m_max
-        p[INV_HALL_WN] = self.hall_wn
-        p[INV_HALL_ZETA] = self.hall_zeta
-        return p
+        return INV.pack(self)
+
+
+# InverterParams.as_array() layout and its index constants
+INV = Layout.of(InverterParams)
+INV_V_DC = INV["v_dc"]                # V, DC-link voltage
+INV_F_CARRIER = INV["f_carrier"]      # Hz, PWM carrier frequency
+INV_SWITCHING = INV["switching"]      # -, 0 average-value model, 1 switching model
+INV_M_MAX = INV["m_max"]              # -, linear modulation limit
+INV_HALL_WN = INV["hall_wn"]          # rad/s, Hall angle channel natural frequency
+INV_HALL_ZETA = INV["hall_zeta"]      # -, Hall angle channel damping
+INV_N_PARAMS = INV.n
 
 
 @njit(cache=True)

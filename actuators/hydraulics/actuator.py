@@ -57,6 +57,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from . import cylinder as cyl
 from . import fluid as fl
 from . import orifice as ori
@@ -72,23 +73,27 @@ from .servovalve import Servovalve
 BAR = 1e5
 
 # --- HlaParams.as_array() layout: an operating-point head, then the component arrays -----------
-H_RHO = 0          # kg/m^3, oil density at the oil temperature (atmospheric)
-H_NU = 1           # m^2/s, kinematic viscosity at the oil temperature
-H_BETA_L = 2       # Pa, air-free bulk modulus at the oil temperature, p = 0
-H_KP = 3           # -, d beta_l / d p
-H_AIR = 4          # -, entrained air fraction
-H_NPOLY = 5        # -, polytropic index
-H_PATM = 6         # Pa, atmospheric (absolute)
-H_PCAV = 7         # Pa, cavitation floor (absolute)
-H_PFLOOR = 8       # Pa, cavitation floor (gauge)
-H_PS = 9           # Pa, supply pressure (gauge)
-H_PR = 10          # Pa, return pressure (gauge)
-N_HEAD = 11
-OFF_VALVE = N_HEAD                            # Servovalve.as_array()
-OFF_CYL = OFF_VALVE + sv.N_VALVE              # Cylinder.as_array()
-OFF_BP = OFF_CYL + cyl.N_CYLINDER             # Orifice.as_array() (by-pass)
-OFF_FR = OFF_BP + ori.N_ORIFICE               # SealFriction.as_array()
-N_PARAMS = OFF_FR + sf.N_FRICTION
+HLA = Layout(
+    "rho", "nu", "beta_l", "kp", "air", "n_poly", "p_atm", "p_cav", "p_floor", "p_s", "p_r",
+    ("servovalve", sv.SV), ("cylinder", cyl.CYL), ("bypass", ori.ORI), ("friction", sf.SF),
+)
+H_RHO = HLA["rho"]            # kg/m^3, oil density at the oil temperature (atmospheric)
+H_NU = HLA["nu"]              # m^2/s, kinematic viscosity at the oil temperature
+H_BETA_L = HLA["beta_l"]      # Pa, air-free bulk modulus at the oil temperature, p = 0
+H_KP = HLA["kp"]              # -, d beta_l / d p
+H_AIR = HLA["air"]            # -, entrained air fraction
+H_NPOLY = HLA["n_poly"]       # -, polytropic index
+H_PATM = HLA["p_atm"]         # Pa, atmospheric (absolute)
+H_PCAV = HLA["p_cav"]         # Pa, cavitation floor (absolute)
+H_PFLOOR = HLA["p_floor"]     # Pa, cavitation floor (gauge)
+H_PS = HLA["p_s"]             # Pa, supply pressure (gauge)
+H_PR = HLA["p_r"]             # Pa, return pressure (gauge)
+N_HEAD = HLA["servovalve"]    # -, entries of the head
+OFF_VALVE = HLA["servovalve"]  # Servovalve.as_array()
+OFF_CYL = HLA["cylinder"]     # Cylinder.as_array()
+OFF_BP = HLA["bypass"]        # Orifice.as_array() (by-pass)
+OFF_FR = HLA["friction"]      # SealFriction.as_array()
+N_PARAMS = HLA.n
 
 # --- state ----------------------------------------------------------------------------------------
 S_PILOT = 0        # -, normalised pilot flow q_p
@@ -153,23 +158,20 @@ class HlaParams:
         f = self.fluid
         fa = f.as_array()
         t = self.oil_temperature
-        head = np.array([
-            fl.density(0.0, t, fa),
-            fl.kinematic_viscosity(t, fa),
-            fl.liquid_bulk_modulus_T(t, fa),
-            f.bulk_modulus_pressure_gain,
-            f.air_fraction,
-            f.polytropic_index,
-            f.atmospheric_pressure,
-            f.cavitation_pressure,
-            f.pressure_floor(),
-            self.supply_pressure,
-            self.return_pressure,
-        ], dtype=np.float64)
-        arr = np.concatenate([head, self.servovalve.as_array(), self.cylinder.as_array(),
-                              self.bypass.as_array(), self.friction.as_array()])
-        assert arr.shape == (N_PARAMS,)
-        return arr
+        return HLA.pack(dict(
+            rho=fl.density(0.0, t, fa),
+            nu=fl.kinematic_viscosity(t, fa),
+            beta_l=fl.liquid_bulk_modulus_T(t, fa),
+            kp=f.bulk_modulus_pressure_gain,
+            air=f.air_fraction,
+            n_poly=f.polytropic_index,
+            p_atm=f.atmospheric_pressure,
+            p_cav=f.cavitation_pressure,
+            p_floor=f.pressure_floor(),
+            p_s=self.supply_pressure,
+            p_r=self.return_pressure,
+            servovalve=self.servovalve, cylinder=self.cylinder, bypass=self.bypass, friction=self.friction,
+        ))
 
     # --- conveniences ---------------------------------------------------------------------------
     def bulk_modulus(self, p: float) -> float:

@@ -47,16 +47,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from ._validate import check_finite, check_nonnegative, check_positive
-
-# Cylinder.as_array() index constants
-A1 = 0             # m^2, cap-side piston area
-A2 = 1             # m^2, annulus area
-STROKE = 2         # m, full stroke L
-V_D1 = 3           # m^3, dead volume of chamber 1 (at x = -L/2)
-V_D2 = 4           # m^3, dead volume of chamber 2 (at x = +L/2)
-C_LI = 5           # m^3/(s Pa), internal (piston-seal) leakage coefficient
-N_CYLINDER = 6
 
 
 @dataclass(frozen=True)
@@ -89,7 +81,7 @@ class Cylinder:
                    leakage_coefficient=leakage_coefficient)
 
     def as_array(self) -> np.ndarray:
-        return np.array([getattr(self, f.name) for f in fields(self)], dtype=np.float64)
+        return CYL.pack(self)
 
     def volumes(self, x: float) -> tuple[float, float]:
         v1, v2 = chamber_volumes(x, self.as_array())
@@ -97,6 +89,17 @@ class Cylinder:
 
     def force(self, p1: float, p2: float) -> float:
         return float(hydraulic_force(p1, p2, self.as_array()))
+
+
+# Cylinder.as_array() layout and its index constants
+CYL = Layout.of(Cylinder)
+A1 = CYL["piston_area"]              # m^2, cap-side piston area
+A2 = CYL["annulus_area"]             # m^2, annulus area
+STROKE = CYL["stroke"]               # m, full stroke L
+V_D1 = CYL["dead_volume_1"]          # m^3, dead volume of chamber 1 (at x = -L/2)
+V_D2 = CYL["dead_volume_2"]          # m^3, dead volume of chamber 2 (at x = +L/2)
+C_LI = CYL["leakage_coefficient"]    # m^3/(s Pa), internal (piston-seal) leakage coefficient
+N_CYLINDER = CYL.n
 
 
 def baseline() -> Cylinder:

@@ -56,25 +56,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from ._validate import check_finite, check_nonnegative, check_positive
-
-# Fluid.as_array() index constants
-RHO_REF = 0          # kg/m^3, density at temperature_rho_ref and p = 0
-T_RHO_REF = 1        # K
-ALPHA_T = 2          # 1/K, volumetric thermal expansion
-BETA_0 = 3           # Pa, liquid tangent bulk modulus at p = 0 and T_BETA_REF
-T_BETA_REF = 4       # K
-K_T = 5              # 1/K, relative decrease of beta_l with temperature
-K_P = 6              # -, d beta_l / d p
-T_NU_1 = 7           # K, viscosity anchor 1
-NU_1 = 8             # m^2/s
-T_NU_2 = 9           # K, viscosity anchor 2
-NU_2 = 10            # m^2/s
-AIR = 11             # -, entrained air volume fraction at atmospheric pressure
-N_POLY = 12          # -, polytropic index of the air
-P_ATM = 13           # Pa, atmospheric (absolute)
-P_CAV = 14           # Pa, absolute cavitation / air-release floor
-N_FLUID = 15
 
 ZERO_C = 273.15      # K at 0 degC
 
@@ -117,7 +100,7 @@ class Fluid:
             raise ValueError("cavitation_pressure must be below atmospheric_pressure")
 
     def as_array(self) -> np.ndarray:
-        return np.array([getattr(self, f.name) for f in fields(self)], dtype=np.float64)
+        return FL.pack(self)
 
     # --- convenience wrappers (plain Python floats) ---------------------------------------------
     def liquid_bulk_modulus(self, temperature: float, p: float = 0.0) -> float:
@@ -182,6 +165,26 @@ class Fluid:
             atmospheric_pressure=101325.0,     # standard atmosphere
             cavitation_pressure=5.0e3,         # [est] as above
         )
+
+
+# Fluid.as_array() layout and its index constants
+FL = Layout.of(Fluid)
+RHO_REF = FL["density_ref"]                      # kg/m^3, density at temperature_rho_ref and p = 0
+T_RHO_REF = FL["temperature_density_ref"]        # K
+ALPHA_T = FL["thermal_expansion"]                # 1/K, volumetric thermal expansion
+BETA_0 = FL["bulk_modulus_ref"]                  # Pa, liquid tangent bulk modulus at p = 0 and T_BETA_REF
+T_BETA_REF = FL["temperature_bulk_ref"]          # K
+K_T = FL["bulk_modulus_temp_coeff"]              # 1/K, relative decrease of beta_l with temperature
+K_P = FL["bulk_modulus_pressure_gain"]           # -, d beta_l / d p
+T_NU_1 = FL["temperature_visc_1"]                # K, viscosity anchor 1
+NU_1 = FL["viscosity_1"]                         # m^2/s
+T_NU_2 = FL["temperature_visc_2"]                # K, viscosity anchor 2
+NU_2 = FL["viscosity_2"]                         # m^2/s
+AIR = FL["air_fraction"]                         # -, entrained air volume fraction at atmospheric pressure
+N_POLY = FL["polytropic_index"]                  # -, polytropic index of the air
+P_ATM = FL["atmospheric_pressure"]               # Pa, atmospheric (absolute)
+P_CAV = FL["cavitation_pressure"]                # Pa, absolute cavitation / air-release floor
+N_FLUID = FL.n
 
 
 def baseline() -> Fluid:

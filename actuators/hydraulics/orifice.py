@@ -34,23 +34,17 @@ Output: Q [m^3/s], positive in the direction of dp; slope dQ/d(dp) [m^3/(s Pa)].
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from ._validate import check_nonnegative, check_positive
 
 CD_SHARP = math.pi / (math.pi + 2.0)     # von Mises sharp-edged jet, 0.611
 WUEST_DELTA = 0.2                        # Wuest laminar coefficient, C_d = delta sqrt(Re) (Merritt ch. 3)
 LAMBDA_CRIT_SHARP = 2.0 * CD_SHARP / WUEST_DELTA ** 2   # 30.6, see the docstring
-
-# Orifice.as_array() index constants
-AREA = 0            # m^2
-D_H = 1             # m, hydraulic diameter
-CD_INF = 2          # -, turbulent discharge coefficient
-LAMBDA_CRIT = 3     # -, critical flow number
-N_ORIFICE = 4
 
 
 @dataclass(frozen=True)
@@ -79,12 +73,21 @@ class Orifice:
                    discharge_coefficient=CD_SHARP, critical_flow_number=LAMBDA_CRIT_SHARP)
 
     def as_array(self) -> np.ndarray:
-        return np.array([getattr(self, f.name) for f in fields(self)], dtype=np.float64)
+        return ORI.pack(self)
 
     def flow(self, dp: float, rho: float, nu: float) -> float:
         q, _ = orifice_flow(dp, self.discharge_coefficient * self.area, self.hydraulic_diameter,
                             self.critical_flow_number, rho, nu)
         return float(q)
+
+
+# Orifice.as_array() layout and its index constants
+ORI = Layout.of(Orifice)
+AREA = ORI["area"]                           # m^2
+D_H = ORI["hydraulic_diameter"]              # m, hydraulic diameter
+CD_INF = ORI["discharge_coefficient"]        # -, turbulent discharge coefficient
+LAMBDA_CRIT = ORI["critical_flow_number"]    # -, critical flow number
+N_ORIFICE = ORI.n
 
 
 def baseline_bypass() -> Orifice:

@@ -32,16 +32,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from ._validate import check_finite, check_nonnegative, check_positive
-
-# SealFriction.as_array() index constants
-F_C = 0            # N, Coulomb level
-F_S = 1            # N, static (break-away) level
-V_S = 2            # m/s, Stribeck velocity
-SIGMA_0 = 3        # N/m, bristle stiffness
-SIGMA_1 = 4        # N s/m, bristle (micro) damping
-GAMMA = 5          # N s/m, viscous coefficient
-N_FRICTION = 6
 
 
 @dataclass(frozen=True)
@@ -70,11 +62,22 @@ class SealFriction:
                    bristle_stiffness=1e7, bristle_damping=0.0, viscous_coefficient=0.0)
 
     def as_array(self) -> np.ndarray:
-        return np.array([getattr(self, f.name) for f in fields(self)], dtype=np.float64)
+        return SF.pack(self)
 
     def steady_force(self, v: float) -> float:
         """Stribeck static law sign(v) g(v) + gamma v [N] (the LuGre steady state)."""
         return float(stribeck_force(v, self.as_array()))
+
+
+# SealFriction.as_array() layout and its index constants
+SF = Layout.of(SealFriction)
+F_C = SF["coulomb_force"]            # N, Coulomb level
+F_S = SF["static_force"]             # N, static (break-away) level
+V_S = SF["stribeck_velocity"]        # m/s, Stribeck velocity
+SIGMA_0 = SF["bristle_stiffness"]    # N/m, bristle stiffness
+SIGMA_1 = SF["bristle_damping"]      # N s/m, bristle (micro) damping
+GAMMA = SF["viscous_coefficient"]    # N s/m, viscous coefficient
+N_FRICTION = SF.n
 
 
 def baseline() -> SealFriction:

@@ -60,23 +60,12 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numba import njit
 
+from ..layout import Layout
 from ._validate import check_finite, check_nonnegative, check_positive
 from .orifice import LAMBDA_CRIT_SHARP, transition_flow
 
 LPM = 1e-3 / 60.0    # m^3/s per L/min
 BAR = 1e5            # Pa per bar
-
-# Servovalve.as_array() index constants
-Q_N = 0              # m^3/s, rated flow at the rated total drop
-DP_N = 1             # Pa, rated total valve drop (both lands)
-X_MAX = 2            # m, main-spool stroke (each side)
-V_MAX = 3            # m/s, main-spool velocity at full pilot flow
-K_E = 4              # -, LVDT-loop gain: pilot drive per unit normalised spool error
-W_P = 5              # rad/s, pilot natural frequency
-ZETA_P = 6           # -, pilot damping ratio
-G_LEAK = 7           # m^3/(s Pa), laminar leakage conductance per land
-LAMBDA_C = 8         # -, critical flow number of the lands
-N_VALVE = 9
 
 
 @dataclass(frozen=True)
@@ -100,7 +89,7 @@ class Servovalve:
                 check_positive(self, f.name)
 
     def as_array(self) -> np.ndarray:
-        return np.array([getattr(self, f.name) for f in fields(self)], dtype=np.float64)
+        return SV.pack(self)
 
     # --- small-signal figures (analytic) -------------------------------------------------------
     @property
@@ -121,6 +110,20 @@ class Servovalve:
     def saturation_error(self) -> float:
         """|e| above which the pilot drive saturates: 1 / K_e (a small signal stays below it)."""
         return 1.0 / self.position_loop_gain
+
+
+# Servovalve.as_array() layout and its index constants
+SV = Layout.of(Servovalve)
+Q_N = SV["rated_flow"]                   # m^3/s, rated flow at the rated total drop
+DP_N = SV["rated_pressure_drop"]         # Pa, rated total valve drop (both lands)
+X_MAX = SV["spool_stroke"]               # m, main-spool stroke (each side)
+V_MAX = SV["max_spool_velocity"]         # m/s, main-spool velocity at full pilot flow
+K_E = SV["position_loop_gain"]           # -, LVDT-loop gain: pilot drive per unit normalised spool error
+W_P = SV["pilot_frequency"]              # rad/s, pilot natural frequency
+ZETA_P = SV["pilot_damping"]             # -, pilot damping ratio
+G_LEAK = SV["land_leakage"]              # m^3/(s Pa), laminar leakage conductance per land
+LAMBDA_C = SV["critical_flow_number"]    # -, critical flow number of the lands
+N_VALVE = SV.n
 
 
 def baseline() -> Servovalve:
