@@ -62,6 +62,8 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 from numba import njit
 
+from actuators.layout import Layout
+
 from ..test_article.shock_absorber import (
     SA_STROKE_MAX,
     ShockAbsorberParams,
@@ -88,7 +90,19 @@ __all__ = [
     "equivalent_damping",
 ]
 
-(GR_K_T, GR_C_T, GR_MASS, GR_K_STOP, GR_C_STOP, GR_DRAG_RATIO, GR_X, GR_COUNT, GR_BRAKE_SHARE, GR_N_PARAMS) = range(10)
+# GearParams.as_array() layout: its numeric fields (not strut and name), in order
+GR = Layout("tire_stiffness", "tire_damping", "unsprung_mass", "stop_stiffness", "stop_damping", "drag_ratio",
+            "attach_x", "count", "brake_share")
+GR_K_T = GR["tire_stiffness"]       # N/m
+GR_C_T = GR["tire_damping"]         # N s/m
+GR_MASS = GR["unsprung_mass"]       # kg
+GR_K_STOP = GR["stop_stiffness"]    # N/m
+GR_C_STOP = GR["stop_damping"]      # N s/m
+GR_DRAG_RATIO = GR["drag_ratio"]    # -
+GR_X = GR["attach_x"]               # m
+GR_COUNT = GR["count"]              # -
+GR_BRAKE_SHARE = GR["brake_share"]  # -
+GR_N_PARAMS = GR.n
 
 
 @dataclass(frozen=True)
@@ -136,17 +150,7 @@ class GearParams:
         object.__setattr__(self, "count", int(self.count))
 
     def as_array(self) -> np.ndarray:
-        p = np.empty(GR_N_PARAMS)
-        p[GR_K_T] = self.tire_stiffness
-        p[GR_C_T] = self.tire_damping
-        p[GR_MASS] = self.unsprung_mass
-        p[GR_K_STOP] = self.stop_stiffness
-        p[GR_C_STOP] = self.stop_damping
-        p[GR_DRAG_RATIO] = self.drag_ratio
-        p[GR_BRAKE_SHARE] = self.brake_share
-        p[GR_X] = self.attach_x
-        p[GR_COUNT] = self.count
-        return p
+        return GR.pack(self)
 
 
 def strut_from_rig(rig) -> ShockAbsorberParams:

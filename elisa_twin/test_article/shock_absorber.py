@@ -72,6 +72,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from actuators.layout import Layout
+
 from ._validation import check_fields
 
 __all__ = [
@@ -101,26 +103,6 @@ __all__ = [
     "static_force",
     "stroke_at_static_load",
 ]
-
-# Indices into the float64 parameter array taken by the kernels.
-SA_P0 = 0
-SA_AREA_GAS = 1
-SA_VOLUME_GAS_EXTENDED = 2
-SA_POLYTROPIC_INDEX = 3
-SA_P_ATM = 4
-SA_AREA_HYDRAULIC = 5
-SA_ORIFICE_AREA_COMPRESSION = 6
-SA_ORIFICE_AREA_REBOUND = 7
-SA_CD_COMPRESSION = 8
-SA_CD_REBOUND = 9
-SA_OIL_DENSITY = 10
-SA_SEAL_FRICTION_COEFFICIENT = 11
-SA_BEARING_FRICTION_COEFFICIENT = 12
-SA_BEARING_OVERLAP_EXTENDED = 13
-SA_AXLE_TO_LOWER_BEARING_EXTENDED = 14
-SA_FRICTION_VELOCITY = 15
-SA_STROKE_MAX = 16
-SA_N_PARAMS = 17
 
 # Fields that must be strictly positive; the rest must be >= 0 (all must be finite).
 _STRICTLY_POSITIVE = (
@@ -205,25 +187,29 @@ class ShockAbsorberParams:
 
     def as_array(self) -> np.ndarray:
         """Float64 parameter array for the kernels, indexed by the SA_* constants."""
-        p = np.empty(SA_N_PARAMS, dtype=np.float64)
-        p[SA_P0] = self.p0
-        p[SA_AREA_GAS] = self.area_gas
-        p[SA_VOLUME_GAS_EXTENDED] = self.volume_gas_extended
-        p[SA_POLYTROPIC_INDEX] = self.polytropic_index
-        p[SA_P_ATM] = self.p_atm
-        p[SA_AREA_HYDRAULIC] = self.area_hydraulic
-        p[SA_ORIFICE_AREA_COMPRESSION] = self.orifice_area_compression
-        p[SA_ORIFICE_AREA_REBOUND] = self.orifice_area_rebound
-        p[SA_CD_COMPRESSION] = self.cd_compression
-        p[SA_CD_REBOUND] = self.cd_rebound
-        p[SA_OIL_DENSITY] = self.oil_density
-        p[SA_SEAL_FRICTION_COEFFICIENT] = self.seal_friction_coefficient
-        p[SA_BEARING_FRICTION_COEFFICIENT] = self.bearing_friction_coefficient
-        p[SA_BEARING_OVERLAP_EXTENDED] = self.bearing_overlap_extended
-        p[SA_AXLE_TO_LOWER_BEARING_EXTENDED] = self.axle_to_lower_bearing_extended
-        p[SA_FRICTION_VELOCITY] = self.friction_velocity
-        p[SA_STROKE_MAX] = self.stroke_max
-        return p
+        return SA.pack(self)
+
+
+# ShockAbsorberParams.as_array() layout: the indices into the float64 array taken by the kernels
+SA = Layout.of(ShockAbsorberParams)
+SA_P0 = SA["p0"]                                                          # Pa, absolute
+SA_AREA_GAS = SA["area_gas"]                                              # m^2
+SA_VOLUME_GAS_EXTENDED = SA["volume_gas_extended"]                        # m^3
+SA_POLYTROPIC_INDEX = SA["polytropic_index"]                              # -
+SA_P_ATM = SA["p_atm"]                                                    # Pa
+SA_AREA_HYDRAULIC = SA["area_hydraulic"]                                  # m^2
+SA_ORIFICE_AREA_COMPRESSION = SA["orifice_area_compression"]              # m^2
+SA_ORIFICE_AREA_REBOUND = SA["orifice_area_rebound"]                      # m^2
+SA_CD_COMPRESSION = SA["cd_compression"]                                  # -
+SA_CD_REBOUND = SA["cd_rebound"]                                          # -
+SA_OIL_DENSITY = SA["oil_density"]                                        # kg/m^3
+SA_SEAL_FRICTION_COEFFICIENT = SA["seal_friction_coefficient"]            # -
+SA_BEARING_FRICTION_COEFFICIENT = SA["bearing_friction_coefficient"]      # -
+SA_BEARING_OVERLAP_EXTENDED = SA["bearing_overlap_extended"]              # m
+SA_AXLE_TO_LOWER_BEARING_EXTENDED = SA["axle_to_lower_bearing_extended"]  # m
+SA_FRICTION_VELOCITY = SA["friction_velocity"]                            # m/s
+SA_STROKE_MAX = SA["stroke_max"]                                          # m
+SA_N_PARAMS = SA.n
 
 
 @njit(cache=True)

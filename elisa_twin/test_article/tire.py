@@ -100,6 +100,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numba import njit
 
+from actuators.layout import Layout
+
 from ._validation import check_fields
 
 __all__ = [
@@ -133,23 +135,26 @@ __all__ = [
     "drum_torque",
 ]
 
-# Indices into the float64 parameter array taken by the kernels.
-TIRE_K_T = 0
-TIRE_C_T = 1
-TIRE_D_W = 2
-TIRE_D_DRUM = 3
-TIRE_U_ROLL = 4
-TIRE_OMEGA_REF = 5
-TIRE_V_EPS = 6
-TIRE_C1 = 7
-TIRE_C2 = 8
-TIRE_C3 = 9
-TIRE_C4 = 10
-TIRE_SIGMA = 11
-TIRE_TREAD_DAMPING = 12
-TIRE_V_LOW = 13
-TIRE_TRANSIENT = 14
-TIRE_N_PARAMS = 15
+# TireParams.as_array() layout: the indices into the float64 array taken by the kernels (the field
+# order, but `transient` last)
+TIRE = Layout("k_t", "c_t", "wheel_diameter", "drum_diameter", "u_roll", "omega_ref", "v_eps", "c1", "c2", "c3", "c4",
+              "relaxation_length", "tread_damping", "low_speed", "transient")
+TIRE_K_T = TIRE["k_t"]                          # N/m
+TIRE_C_T = TIRE["c_t"]                          # N s/m
+TIRE_D_W = TIRE["wheel_diameter"]               # m
+TIRE_D_DRUM = TIRE["drum_diameter"]             # m
+TIRE_U_ROLL = TIRE["u_roll"]                    # m
+TIRE_OMEGA_REF = TIRE["omega_ref"]              # rad/s
+TIRE_V_EPS = TIRE["v_eps"]                      # m/s
+TIRE_C1 = TIRE["c1"]                            # -
+TIRE_C2 = TIRE["c2"]                            # -
+TIRE_C3 = TIRE["c3"]                            # -
+TIRE_C4 = TIRE["c4"]                            # s/m
+TIRE_SIGMA = TIRE["relaxation_length"]          # m
+TIRE_TREAD_DAMPING = TIRE["tread_damping"]      # N s/m
+TIRE_V_LOW = TIRE["low_speed"]                  # m/s
+TIRE_TRANSIENT = TIRE["transient"]              # 1.0 tread-deflection model, 0.0 steady law
+TIRE_N_PARAMS = TIRE.n
 
 _STRICTLY_POSITIVE = ("k_t", "wheel_diameter", "drum_diameter", "omega_ref", "v_eps", "c1", "c2",
                       "relaxation_length", "low_speed")
@@ -203,23 +208,7 @@ class TireParams:
 
     def as_array(self) -> np.ndarray:
         """Float64 parameter array for the kernels, indexed by the TIRE_* constants."""
-        p = np.empty(TIRE_N_PARAMS, dtype=np.float64)
-        p[TIRE_K_T] = self.k_t
-        p[TIRE_C_T] = self.c_t
-        p[TIRE_D_W] = self.wheel_diameter
-        p[TIRE_D_DRUM] = self.drum_diameter
-        p[TIRE_U_ROLL] = self.u_roll
-        p[TIRE_OMEGA_REF] = self.omega_ref
-        p[TIRE_V_EPS] = self.v_eps
-        p[TIRE_C1] = self.c1
-        p[TIRE_C2] = self.c2
-        p[TIRE_C3] = self.c3
-        p[TIRE_C4] = self.c4
-        p[TIRE_SIGMA] = self.relaxation_length
-        p[TIRE_TREAD_DAMPING] = self.tread_damping
-        p[TIRE_V_LOW] = self.low_speed
-        p[TIRE_TRANSIENT] = 1.0 if self.transient else 0.0
-        return p
+        return TIRE.pack(self)
 
 
 @njit(cache=True)
