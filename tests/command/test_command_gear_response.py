@@ -24,7 +24,11 @@ from elisa_twin.command.landing_gear import (
     static_stroke,
     strut_stiffness,
 )
-from elisa_twin.test_article.shock_absorber import shock_absorber_force
+from elisa_twin.test_article.shock_absorber import (
+    SA_BEARING_FRICTION_COEFFICIENT,
+    SA_SEAL_FRICTION_COEFFICIENT,
+    shock_absorber_force,
+)
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +54,7 @@ def test_describing_functions(baseline, aircraft):
     assert abs(friction_equivalent_damping(fc, vf, 1e-4 * vf) - fc / vf) < 1e-6 * fc / vf   # viscous limit
     # orifice: first harmonic of the kernel's quadratic law (friction off) against the formula, 1e-4
     sa = gear.strut.as_array()
-    sa[11] = sa[12] = 0.0
+    sa[SA_SEAL_FRICTION_COEFFICIENT] = sa[SA_BEARING_FRICTION_COEFFICIENT] = 0.0
     v = 0.3
     phi = (np.arange(20000) + 0.5) * 2 * math.pi / 20000
     f = np.array([shock_absorber_force(0.15, v * math.sin(p), 0.0, sa)[2] for p in phi])

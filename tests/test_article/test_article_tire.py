@@ -192,7 +192,7 @@ def test_dft_dvrel_against_finite_difference(name, lam, v):
     f_minus = tire_forces(delta, 0.0, omega_w - h, omega_d, p)[1]
     fd = (f_plus - f_minus) / (2.0 * h * r_eff)  # d f_t / d v_wheel = d f_t / d v_rel
     assert out[5] == pytest.approx(fd, rel=1e-5, abs=1e-6 * abs(out[1]) / den + 1e-9)
-    c1, c2, c3, c4 = p[7], p[8], p[9], p[10]
+    c1, c2, c3, c4 = p[TIRE_C1], p[tire_mod.TIRE_C2], p[tire_mod.TIRE_C3], p[TIRE_C4]
     dmu = burckhardt_dmu_dslip(abs(lam), abs(v), c1, c2, c3, c4)
     assert out[5] == pytest.approx(-out[0] * dmu / den, rel=1e-12)
     rising = c3 == 0.0 or abs(lam) < math.log(c1 * c2 / c3) / c2
