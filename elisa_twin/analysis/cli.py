@@ -1,37 +1,21 @@
-"""`elisa-twin analyze margins | closed-loop | loop-design | capability | envelope-runs | tracking`: the force-loop analyses.
-
-    elisa-twin analyze margins [--rig RIG] [--set KEY=VALUE ...] [--out DIR] [--force F] [--amplitude A]
-                               [--no-check] [--workers N]
-    elisa-twin analyze closed-loop [--rig RIG] [--set KEY=VALUE ...] [--amplitudes 5,10,20,30,40,50kN] [--mean M] [--out DIR]
-    (margins, closed-loop, loop-design: --fixture locked for the blocked-load set-up, default force/mean 0 kN)
-                                   [--workers N] [--freqs F1,F2,...] [--quick]
-    elisa-twin analyze loop-design [--rig RIG] [--set KEY=VALUE ...] [--force F] [--levels 0.01,0.03,0.06] [--gm-min DB]
-                                   [--pm-min DEG] [--peak-max DB] [--out DIR] [--workers N]
-    elisa-twin analyze capability --closed-loop CLOSED_LOOP.json [--speed 60] [--demand envelope|reference|pitch]
-                                  [--saturation-limit none|FRACTION]
-                                  [--mass-factor F] [--out DIR]
-    elisa-twin analyze envelope-runs --capability CAPABILITY.json [--points X0:L0,...] [--deceleration braking|quasi-steady]
-                                     [--out DIR] [--workers N]
-    elisa-twin analyze tracking RUN_DIR --speeds LO,HI [--band F1,F2] [--measured NAME] [--json]
+"""The handlers of `elisa-twin analyze NAME` (declared in elisa_twin/commands.py) and their argument helpers.
 
 Forces accept plain newtons or units (`30kN`, `"30 kN"`); `--amplitudes` is a comma list whose
 unit, if any, may be given once at the end (`5,10,20kN`). Bad input is one line `error: ...` and
-exit code 2 (a `UserError`, printed by `elisa_twin.cli`).
+exit code 2 (a `UserError`, printed by `elisa_twin.cli`). Figures go to files: each handler runs
+with matplotlib's Agg backend.
 """
 
 from __future__ import annotations
 
-import argparse
+import functools
 import math
 import re
 import sys
 from pathlib import Path
 
-from ..errors import ArgumentParser, UserError
+from ..errors import UserError
 from ..paths import check_writable
-
-
-_Parser = ArgumentParser          # errors.ArgumentParser: bad options are one UserError line
 
 
 def _force(text: str, key: str) -> float:
@@ -80,29 +64,10 @@ def _freqs(text: str | None):
     return sorted(f)
 
 
-def _parse(p: argparse.ArgumentParser, rest: list[str]):
-    """An analysis' options, its --out checked writable before any work."""
-    a = p.parse_args(rest)
-    check_writable(a.out)
-    return a
-
-
 def _workers(n: int) -> int:
     if n < 1:
         raise UserError("must be at least 1", key="--workers")
     return n
-
-
-def _rig_options(p: argparse.ArgumentParser, out: str) -> None:
-    """The options every simulating analysis takes: the rig, its overrides, the output folder, workers."""
-    p.add_argument("--rig", default="baseline")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a rig parameter")
-    p.add_argument("--out", default=out)
-    p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--fixture", choices=("free", "locked", "spring"), default="free",
-                   help="free: the loaded leg on the drum (default); locked: the platform blocked against the "
-                        "frame (blocked-load characterization, the paper's Fig. 11 mean of 0 kN); spring: a light "
-                        "plate on a bilateral spring, the leg parked (platform.spring_*, mean 0 kN)")
 
 
 def _fraction_or_none(text: str, key: str) -> float | None:
@@ -147,18 +112,22 @@ def _rig(a):
     return load_rig(a.rig, sets)
 
 
-def _analyze_margins(rest: list[str]) -> int:
+def _headless(handler):
+    """An analysis' handler, run with matplotlib's Agg backend (its figures go to files, no display needed)."""
+    @functools.wraps(handler)
+    def run(a) -> int:
+        import matplotlib
+        matplotlib.use("Agg")
+        return handler(a)
+    return run
+
+
+@_headless
+def margins_command(a) -> int:
     """`elisa-twin analyze margins`: open-loop force-loop response and margins (Fig. 10); api.margins."""
     from .. import api
     from ..inputs import parse_set
-    p = _Parser(prog="elisa-twin analyze margins",
-                description="force-loop open-loop response and stability margins (paper Fig. 10)")
-    _rig_options(p, "runs/margins")
-    p.add_argument("--force", help="operating point, N or with unit (default 30 kN; 0 on the locked and spring fixtures)")
-    p.add_argument("--amplitude", type=float, default=None,
-                   help="valve-command amplitude of the stepped sine (fraction of rated, default 0.01)")
-    p.add_argument("--no-check", action="store_true", help="skip the closed-loop injection cross-check")
-    a = _parse(p, rest)
+    check_writable(a.out)
     force = None if a.force is None else _force(a.force, "--force")
     doc = api.margins(a.rig, set=parse_set(a.set or []), force=force, fixture=a.fixture, amplitude=a.amplitude,
                       check=not a.no_check, out=Path(a.out), workers=_workers(a.workers)).doc
@@ -174,23 +143,12 @@ def _analyze_margins(rest: list[str]) -> int:
     return 0
 
 
-def _analyze_closed_loop(rest: list[str]) -> int:
+@_headless
+def closed_loop_command(a) -> int:
     """`elisa-twin analyze closed-loop`: closed-loop sine tests vs amplitude (Fig. 11); api.closed_loop."""
     from .. import api
     from ..inputs import parse_set
-    from .closed_loop import DEFAULT_AMPLITUDES, REFINE_ROUNDS
-    p = _Parser(prog="elisa-twin analyze closed-loop",
-                description="closed-loop sine tests vs command amplitude (paper Fig. 11)")
-    _rig_options(p, "runs/closed-loop")
-    p.add_argument("--amplitudes", help="comma list, N or with a unit (default "
-                   + ",".join(f"{a / 1e3:g}" for a in DEFAULT_AMPLITUDES) + "kN)")
-    p.add_argument("--mean", help="mean force, N or with unit (default 30 kN; 0 on the locked and spring fixtures)")
-    p.add_argument("--freqs", help="comma list of frequencies in Hz (default 0.2-30 Hz, 7 per decade)")
-    p.add_argument("--quick", action="store_true", help="1 settling + 2 analysed periods (rough look), no refinement")
-    p.add_argument("--refine", type=int, default=None,
-                   help=f"rounds sharpening each amplitude's peak and -3 dB crossing (default {REFINE_ROUNDS}, "
-                        "0 with --quick)")
-    a = _parse(p, rest)
+    check_writable(a.out)
     amps = None if a.amplitudes is None else parse_amplitudes(a.amplitudes)
     mean = None if a.mean is None else _force(a.mean, "--mean")
     res = api.closed_loop(a.rig, set=parse_set(a.set or []), amplitudes=amps, mean=mean, freqs=_freqs(a.freqs),
@@ -206,20 +164,11 @@ def _analyze_closed_loop(rest: list[str]) -> int:
     return 0
 
 
-def _analyze_loop_design(rest: list[str]) -> int:
+@_headless
+def loop_design_command(a) -> int:
     """`elisa-twin analyze loop-design`: eq. (1) gain search on the measured plant."""
-    from .loop_design import DEFAULT_LEVELS, analyze_loop_design
-    from .margins import DEFAULT_FORCE, PAPER_GAIN_MARGIN_DB
-    p = _Parser(prog="elisa-twin analyze loop-design",
-                description="eq. (1) gain search on the plant measured at several valve levels")
-    _rig_options(p, "runs/loop-design")
-    p.add_argument("--force", default=str(DEFAULT_FORCE), help="operating point, N or with unit (default 30 kN)")
-    p.add_argument("--levels", default=",".join(f"{x:g}" for x in DEFAULT_LEVELS),
-                   help="valve-command amplitudes of the plant measurements, fractions of rated")
-    p.add_argument("--gm-min", type=float, default=PAPER_GAIN_MARGIN_DB, help="dB (default the paper's 25.6)")
-    p.add_argument("--pm-min", type=float, default=60.0, help="deg (default 60)")
-    p.add_argument("--peak-max", type=float, default=1.0, help="dB, closed-loop peak (default 1)")
-    a = _parse(p, rest)
+    from .loop_design import analyze_loop_design
+    check_writable(a.out)
     force = _force(a.force, "--force")
     try:
         levels = [float(x) for x in a.levels.split(",") if x.strip()]
@@ -248,23 +197,11 @@ def _analyze_loop_design(rest: list[str]) -> int:
     return 0
 
 
-def _analyze_capability(rest: list[str]) -> int:
+@_headless
+def capability_command(a) -> int:
     """`elisa-twin analyze capability`: capability envelope vs runway demand (Fig. 12-13)."""
     from .capability import analyze_capability
-    p = _Parser(prog="elisa-twin analyze capability",
-                description="rig capability envelope vs runway demand (paper Fig. 12-13) from closed-loop tests")
-    p.add_argument("--closed-loop", required=True, help="closed_loop.json of `analyze closed-loop`")
-    p.add_argument("--speed", type=float, default=60.0, help="highest runway speed [m/s] (default 60)")
-    p.add_argument("--demand", choices=("envelope", "reference", "pitch"), default="envelope",
-                   help="envelope: no lift, worst nose-gear phase (any speed); reference: 22 m/s; pitch: each "
-                        "frequency at the speed the runway meets it (f L0), as a run on that runway")
-    p.add_argument("--mass-factor", type=float, default=1.0,
-                   help="aircraft landing mass and pitch inertia scaled (as scenario.aircraft_model.mass_factor)")
-    p.add_argument("--saturation-limit", default="none",
-                   help="a test with the valve saturated more than this fraction of its time does not pass "
-                        "(e.g. 0.05; default 'none': the paper's -3 dB criterion alone)")
-    p.add_argument("--out", default="runs/capability")
-    a = _parse(p, rest)
+    check_writable(a.out)
     cl = _read_document(a.closed_loop, "closed_loop.json", ("amplitudes", "cases"))
     sat = _fraction_or_none(a.saturation_limit, "--saturation-limit")
     if not (math.isfinite(a.speed) and a.speed > 0):
@@ -290,19 +227,11 @@ def _analyze_capability(rest: list[str]) -> int:
     return 0
 
 
-def _analyze_envelope_runs(rest: list[str]) -> int:
+@_headless
+def envelope_runs_command(a) -> int:
     """`elisa-twin analyze envelope-runs`: the capability envelope checked in the time domain."""
     from .envelope_runs import MIN_FORCE, verdict, analyze_envelope_runs
-    p = _Parser(prog="elisa-twin analyze envelope-runs",
-                description="the capability envelope checked in the time domain: sinusoidal runways braking from 60 m/s")
-    p.add_argument("--capability", required=True, help="capability.json of `analyze capability`")
-    p.add_argument("--points", help="X0:L0 pairs in mm:m, e.g. 6:10,20:35.9 (default: 3 inside, 2 outside)")
-    p.add_argument("--deceleration", choices=("braking", "quasi-steady"), default="braking",
-                   help="braking: 2500 N m, ~0.37 g (Fig. 17); quasi-steady: 250 N m, ~0.06 g, the leg resonance "
-                        "reaches the steady state the envelope's demand assumes")
-    p.add_argument("--out", default="runs/envelope-runs")
-    p.add_argument("--workers", type=int, default=2)
-    a = _parse(p, rest)
+    check_writable(a.out)
     cap = _read_document(a.capability, "capability.json", ("frequency_hz", "x0_max_m", "x0_m", "min_pitch_m", "speed_mps"))
     points = None
     if a.points:
@@ -326,31 +255,52 @@ def _analyze_envelope_runs(rest: list[str]) -> int:
     return 0
 
 
-def _analyze_tracking(rest: list[str]) -> int:
+@_headless
+def gear_response_command(a) -> int:
+    """`elisa-twin analyze gear-response`: the leg's resonance and the aircraft model's demand (Fig. 12)."""
+    import json
+    from ..command.aircraft import load_aircraft
+    from ..command.gear_response import write_gear_response
+    from ..params import load_rig
+    paths = write_gear_response(Path(a.out), aircraft=load_aircraft(a.aircraft), rig=load_rig(a.rig))
+    result = json.loads(Path(paths["json"]).read_text()) if isinstance(paths, dict) and "json" in paths else {}
+    print(f"wrote {a.out}/ (gear_response.json, .csv, .png)"
+          + (f"; first resonance {result['first_resonance_hz']:.3f} Hz" if "first_resonance_hz" in result else ""))
+    return 0
+
+
+@_headless
+def tracking_command(a) -> int:
     """`elisa-twin analyze tracking`: load-cell / command gain and lag in a drum-speed window (R6)."""
-    from .tracking import main_tracking
-    return main_tracking(rest)
+    import json
+    from .tracking import force_tracking_gain
 
+    def pair(text, key):
+        try:
+            x, y = (float(s) for s in text.split(","))
+        except ValueError:
+            raise UserError(f"expected two numbers A,B, got {text!r}", key=key) from None
+        if not (math.isfinite(x) and math.isfinite(y) and x < y):
+            raise UserError(f"expected A < B, got {text!r}", key=key)
+        return x, y
 
-#: `elisa-twin analyze NAME`: each analysis' command (gear-response is the command package's, cli.py)
-ANALYSES = {
-    "margins": _analyze_margins,
-    "closed-loop": _analyze_closed_loop,
-    "loop-design": _analyze_loop_design,
-    "capability": _analyze_capability,
-    "envelope-runs": _analyze_envelope_runs,
-    "tracking": _analyze_tracking,
-}
-
-
-def main_analyze(argv: list[str]) -> int:
-    import matplotlib
-    matplotlib.use("Agg")                      # figures go to files: no display needed
-    argv = list(argv or [])
-    if not argv or argv[0] in ("-h", "--help"):
-        print(__doc__.strip())
-        return 0 if argv else 2
-    what, rest = argv[0], argv[1:]
-    if what not in ANALYSES:
-        raise UserError(f"unknown analysis {what!r} (known: {', '.join(['gear-response', *ANALYSES])})")
-    return ANALYSES[what](rest)
+    lo, hi = pair(a.speeds, "--speeds")
+    band = pair(a.band, "--band")
+    from ..outputs import read_signals
+    signals = read_signals(Path(a.run_dir))
+    try:
+        g = force_tracking_gain(signals, lo, hi, band, measured=a.measured)
+    except KeyError as exc:
+        raise UserError(str(exc.args[0]), file=a.run_dir) from None
+    except ValueError as exc:
+        raise UserError(str(exc), file=a.run_dir) from None
+    doc = {"run": str(a.run_dir), "speeds_mps": [lo, hi], "band_hz": list(band), "measured": a.measured,
+           "gain_db": g.gain_db, "phase_lag_deg": g.phase_lag_deg, "samples": g.samples}
+    if a.json:
+        print(json.dumps(doc))
+    elif g.samples == 0:
+        print(f"{a.run_dir}: the drum tip speed is never within {lo:g}-{hi:g} m/s while loaded")
+    else:
+        print(f"{a.measured} / force_cmd at {lo:g}-{hi:g} m/s drum tip speed ({g.samples} samples, "
+              f"band {band[0]:g}-{band[1]:g} Hz): gain {g.gain_db:+.2f} dB, phase lag {g.phase_lag_deg:.1f} deg")
+    return 0

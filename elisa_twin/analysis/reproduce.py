@@ -653,18 +653,6 @@ def _json_default(x):
     raise TypeError(f"not JSON serializable: {type(x).__name__}")
 
 
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The options of `elisa-twin reproduce` (registered in elisa_twin/cli.py)."""
-    p.add_argument("--out", default="runs/reproduce", help="output folder (default runs/reproduce)")
-    p.add_argument("--quick", action="store_true", help="fewer amplitudes and frequencies, no R6/R7 runs (~2 min)")
-    p.add_argument("--rig", default="baseline", help="shipped rig name or path (default baseline); several shipped "
-                   "names with commas (baseline,e-lisa-paper): each into DIR/<rig>/, side by side in DIR/comparison.md")
-    p.add_argument("--workers", type=int, default=2, help="processes for the analyses (default 2)")
-    p.add_argument("--update-readme", action="store_true",
-                   help="put the results table into README.md between the results markers (full mode only)")
-    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-
-
 def main_reproduce(a: argparse.Namespace) -> int:
     argv = [f"--out {shlex.quote(a.out)}"] + (["--quick"] if a.quick else []) + \
         ([f"--rig {shlex.quote(a.rig)}"] if a.rig != "baseline" else []) + [f"--workers {a.workers}"] + \
