@@ -9,8 +9,6 @@
 `elisa-twin` command line is a thin layer over the same functions.
 """
 
-import sys as _sys
-import types as _types
 from importlib import metadata as _metadata
 from pathlib import Path as _Path
 
@@ -31,15 +29,3 @@ except _metadata.PackageNotFoundError:      # a checkout that is not installed
 __all__ = ["run", "Run", "sweep", "Sweep", "calibrate", "load_rig", "load_scenario", "plot_signals", "Analysis", "margins",
            "closed_loop", "gear_response", "capability", "__version__"]
 
-
-class _Package(_types.ModuleType):
-    """`run` and `sweep` are the API's functions, while elisa_twin.run and elisa_twin.sweep are also
-    submodules: importing one binds it on the package, which must not replace the function."""
-
-    def __setattr__(self, name, value):
-        if name in ("run", "sweep") and isinstance(value, _types.ModuleType):
-            return
-        super().__setattr__(name, value)
-
-
-_sys.modules[__name__].__class__ = _Package

@@ -20,10 +20,10 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from .errors import UserError
-from .params import BENCH_FIXTURES, Rig
-from .params import load_rig as _load_rig
-from .scenario import Scenario
-from .scenario import load_scenario as _load_scenario
+from elisa_twin.model.params import BENCH_FIXTURES, Rig
+from elisa_twin.model.params import load_rig as _load_rig
+from elisa_twin.model.scenario import Scenario
+from elisa_twin.model.scenario import load_scenario as _load_scenario
 
 __all__ = ["load_rig", "load_scenario", "run", "Run", "sweep", "Sweep", "calibrate", "plot_signals", "Analysis",
            "margins", "closed_loop", "gear_response", "capability"]
@@ -46,7 +46,7 @@ def run(scenario: str | Path, *, rig: str | Path | None = None, set: dict[str, A
     """Simulate a scenario (shipped name, path, or a run's params.resolved.toml) on its rig, or on `rig`
     (a shipped name or path); `set` overrides rig keys ("tire.stiffness") and scenario keys
     ("scenario.surface") as `elisa-twin run --set` does; `duration` [s] cuts the run short."""
-    from .run import resolve_inputs, simulate
+    from elisa_twin.io.run import resolve_inputs, simulate
     sets = dict(set or {})
     if rig is not None:
         sets["scenario.rig"] = str(rig)
@@ -54,7 +54,7 @@ def run(scenario: str | Path, *, rig: str | Path | None = None, set: dict[str, A
         raise UserError(f"must be a positive number of seconds, got {duration!r}", key="duration")
     inputs = resolve_inputs(scenario, sets)
     twin, result, summary = simulate(inputs, duration=duration, progress=progress)
-    from .outputs import signals_table
+    from elisa_twin.io.outputs import signals_table
     return Run(signals_table(result), summary, inputs.resolved, _result=result, _model=twin.model,
                _recording_id=f"{inputs.scenario.name}-{inputs.sha256[:12]}")
 
@@ -101,8 +101,8 @@ class Run:
     def save(self, out_dir: str | Path, rerun: bool = True) -> Path:
         """Write the CLI's four files (signals.parquet, summary.json, params.resolved.toml, recording.rrd)
         into `out_dir`, atomically. A loaded run copies its recording when it has one."""
-        from .loop import RunResult
-        from .outputs import write_run
+        from elisa_twin.sim.loop import RunResult
+        from elisa_twin.io.outputs import write_run
         out = Path(out_dir)
         result = self._result
         if result is None:                 # a loaded run: its signals as recorded
@@ -121,7 +121,7 @@ class Run:
         """A run folder written by `elisa-twin run` or `Run.save`."""
         import tomllib
 
-        from .outputs import read_signals
+        from elisa_twin.io.outputs import read_signals
         run_dir = Path(run_dir)
         table = read_signals(run_dir)
         summary_path, params_path = run_dir / "summary.json", run_dir / "params.resolved.toml"
@@ -159,7 +159,7 @@ class Run:
     def compare(self, other: "Run", tolerances: str | Path | None = None) -> dict:
         """Signal-by-signal comparison with `other` (this run is the reference), as `elisa-twin compare`:
         the report dict, `report["ok"]` False when a tolerance (TOML file, compare.py format) is exceeded."""
-        from .compare import compare_signals, load_tolerances
+        from elisa_twin.analysis.compare import compare_signals, load_tolerances
         a = {n: self.signals.column(n).to_numpy() for n in self.signals.column_names}
         b = {n: other.signals.column(n).to_numpy() for n in other.signals.column_names}
         return compare_signals(a, b, load_tolerances(tolerances), self.summary, other.summary)
@@ -170,7 +170,7 @@ def plot_signals(table: pa.Table, names: list[str] | None = None, *, t: tuple[fl
     """The Figure of `Run.plot` from a signals table (also `elisa-twin plot`)."""
     import matplotlib.pyplot as plt
 
-    from .signals import VIEWS
+    from elisa_twin.sim.signals import VIEWS
     cols = set(table.column_names)
     if names is None:
         panels = [(view, [n for n in sig if n in cols]) for view, sig in VIEWS]
@@ -207,7 +207,7 @@ def sweep(spec: str | Path | dict, *, out: str | Path | None = None, workers: in
     go to `out` (default runs/<sweep name>), on a local pool of `workers` or a Dask `cluster`."""
     import tomli_w
 
-    from .sweep import sweep as _sweep
+    from elisa_twin.analysis.sweep import sweep as _sweep
     if isinstance(spec, dict):
         out = Path(out) if out is not None else Path("runs") / "sweep"
         out.mkdir(parents=True, exist_ok=True)
@@ -248,7 +248,7 @@ class Sweep:
     def plot(self, figures: list[str] | None = None, *, x: str | None = None, hue: str | None = None):
         """A matplotlib Figure of `figures` (default: stopping distance and time, or the first two
         summary figures present) against `x` (default: the first swept key)."""
-        from .sweep import sweep_figure
+        from elisa_twin.analysis.sweep import sweep_figure
         cols = self.table.column_names
         swept = [c for c in cols if "." in c]
         x = x or (swept[0] if swept else cols[0])
@@ -297,7 +297,7 @@ def margins(rig: str | Path = "baseline", *, set: dict | None = None, force: flo
     amplitude = Excitation().amplitude if amplitude is None else float(amplitude)
     if not 0 < amplitude < 0.5:
         raise UserError("must be in (0, 0.5)", key="--amplitude")
-    from .sweep import _check_workers
+    from elisa_twin.analysis.sweep import _check_workers
     _check_workers(workers)
     r = _analysis_rig(rig, set, fixture)
     force = (0.0 if fixture in BENCH_FIXTURES else DEFAULT_FORCE) if force is None else float(force)
@@ -320,7 +320,7 @@ def closed_loop(rig: str | Path = "baseline", *, set: dict | None = None, amplit
     amplitude's peak and -3 dB crossing (default closed_loop.REFINE_ROUNDS, 0 when quick)."""
     from .analysis.closed_loop import (DEFAULT_AMPLITUDES, DEFAULT_MEAN, REFINE_ROUNDS, SineTest, analyze_closed_loop,
                                        closed_loop_figure, default_freqs)
-    from .sweep import _check_workers
+    from elisa_twin.analysis.sweep import _check_workers
     _check_workers(workers)
     amplitudes = DEFAULT_AMPLITUDES if amplitudes is None else amplitudes
     r = _analysis_rig(rig, set, fixture)

@@ -5,7 +5,7 @@
 
 tau stands for the time a real brake takes to build its clamp force (here 30 ms; the E-brake's EMAs take
 ~30-50 ms to their set, docs/results/). The block follows the brake interface (actuation/blocks.py) and
-its base step is a kernel (elisa_twin/kernels.py): one law, on the block's own array, that both inner
+its base step is a kernel (elisa_twin/sim/kernels.py): one law, on the block's own array, that both inner
 loops call, so the compiled loop runs it with no edit of the loop. Run:
 
     python examples/example_block.py [--duration 5.6] [--tau 0.03]
@@ -24,11 +24,11 @@ import math
 import numpy as np
 from numba import cfunc, njit
 
-from elisa_twin import kernels as K
-from elisa_twin import plant as P
-from elisa_twin.loop import Twin
-from elisa_twin.params import load_rig
-from elisa_twin.run import resolve_inputs
+from elisa_twin.sim import kernels as K
+from elisa_twin.sim import plant as P
+from elisa_twin.sim.loop import Twin
+from elisa_twin.model.params import load_rig
+from elisa_twin.io.run import resolve_inputs
 
 S_CMD, S_AMPLITUDE, S_TORQUE, S_DECAY, S_OMEGA_S, S_N = range(6)     # the block's one array
 

@@ -1,6 +1,6 @@
 <!--
-  E-LISA iron bird: the rig's mechanics (DESIGN §3). z up, x along the drum surface motion, SI units.
-  Values here are the baseline's; elisa_twin/mujoco_rig.py rebuilds positions, masses, inertias,
+  E-LISA iron bird: the rig's mechanics (docs/design.md §3). z up, x along the drum surface motion, SI units.
+  Values here are the baseline's; elisa_twin/model/mujoco_rig.py rebuilds positions, masses, inertias,
   stiffnesses and the inertia-disk stack from the rig parameters with mujoco.MjSpec (never by copying
   this file). mjcf/README.md gives the source of every number.
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from elisa_twin.params import load_rig
-from elisa_twin.run import resolve_inputs, simulate
+from elisa_twin.model.params import load_rig
+from elisa_twin.io.run import resolve_inputs, simulate
 
 
 @pytest.fixture(scope="session")

@@ -10,7 +10,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "syste
 
 from test_system_golden import CASES, golden_report   # noqa: E402  (the golden test's own comparison)
 
-from elisa_twin.compare import format_report         # noqa: E402
+from elisa_twin.analysis.compare import format_report         # noqa: E402
 
 
 def main() -> int:

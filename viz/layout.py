@@ -44,7 +44,7 @@ RIG_ROOT = "rig"
 SIGNALS_ROOT = "signals"
 
 #: Views, as the caller gives them: ((view name, signal names in the order they are plotted), ...). viz knows no
-#: signal names of its own; the rig's views are elisa_twin/signals.py's VIEWS.
+#: signal names of its own; the rig's views are elisa_twin/sim/signals.py's VIEWS.
 Views = Sequence[tuple[str, Sequence[str]]]
 
 # matplotlib's tab10, so two lines in one view never share a colour

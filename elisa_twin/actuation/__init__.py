@@ -5,7 +5,7 @@ E-brake plug in behind the same calls; `make_load_actuator` / `make_brake` pick 
 
 from __future__ import annotations
 
-from ..params import Rig
+from elisa_twin.model.params import Rig
 from .blocks import Brake, LoadActuator
 from .electrohydraulic_hla import ElectroHydraulicHla
 from .electromechanical_brake import ElectromechanicalBrake

@@ -54,16 +54,16 @@ from actuators.hydraulics.orifice import Orifice
 from actuators.hydraulics.seal_friction import SealFriction
 from actuators.hydraulics.servovalve import Servovalve
 
-from .. import kernels as K
-from .. import plant as P
-from .. import signals as SIG
+from elisa_twin.sim import kernels as K
+from elisa_twin.sim import plant as P
+from elisa_twin.sim import signals as SIG
 from ..control.clip import clip
 from ..control.compensation import ActuatorCompensation, CompensationParams
 from ..control.force_loop import ForceLoop, ForceLoopGains
 from ..control.position_loop import PositionLoop, PositionLoopGains
 from ..control.sensors import Sensor, SensorParams, advance_sensor
 from ..control.transport_delay import TransportDelay
-from ..params import Rig
+from elisa_twin.model.params import Rig
 
 
 def hla_params(rig: Rig) -> HlaParams:

@@ -29,10 +29,10 @@ from actuators.ema.bldc_motor import MOT_OPEN_PHASE
 from actuators.ema.brake_stack import brake_torque_hold
 from actuators.ema.ema import EMA_OFF_MOT, EMA_S_IA, EMA_S_TH_M, EMA_S_TICK, EMA_S_V_RS
 
-from .. import kernels as K
-from .. import plant as P
-from .. import signals as SIG
-from ..params import Rig
+from elisa_twin.sim import kernels as K
+from elisa_twin.sim import plant as P
+from elisa_twin.sim import signals as SIG
+from elisa_twin.model.params import Rig
 
 N_EMA = 4
 N_HELD = EMA_S_V_RS + 1 - EMA_S_TH_M      # a jammed EMA's frozen states: the drive train's angles and speeds

@@ -16,10 +16,10 @@ import math
 import numpy as np
 from numba import cfunc, njit
 
-from .. import kernels as K
-from .. import plant as P
+from elisa_twin.sim import kernels as K
+from elisa_twin.sim import plant as P
 from ..control.clip import clip
-from ..params import Brake
+from elisa_twin.model.params import Brake
 
 S_CMD, S_TORQUE, S_OMEGA_S, S_N = range(4)     # the block's array: held T_cmd [N m], torque [N m], omega_s [rad/s]
 

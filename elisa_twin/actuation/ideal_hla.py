@@ -28,8 +28,8 @@ import math
 import numpy as np
 from numba import cfunc, njit
 
-from .. import kernels as K
-from ..params import Hla
+from elisa_twin.sim import kernels as K
+from elisa_twin.model.params import Hla
 
 S_FORCE, S_TARGET, S_DECAY, S_N = range(4)     # the block's array: force [N], held target [N], exp(-dt/tau) or -1
 

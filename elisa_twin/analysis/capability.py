@@ -240,7 +240,7 @@ def capability(closed_loop_doc: dict, *, speed: float = 60.0, x0_grid=None, freq
     from ..command.gear_response import NO_LIFT_SPEED, DEFAULT_SPEED, linearise, required_force
     from ..command.generator import ForceCommandGenerator
     from ..command.aircraft import load_aircraft
-    from ..params import load_rig
+    from elisa_twin.model.params import load_rig
     if demand not in DEMANDS:
         raise ValueError(f"demand must be one of {', '.join(DEMANDS)}, got {demand!r}")
     per_amp = closed_loop_doc["amplitudes"]

@@ -48,9 +48,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..params import Rig
-from ..scenario import Scenario
-from ..sweep import process_pool
+from elisa_twin.model.params import Rig
+from elisa_twin.model.scenario import Scenario
+from elisa_twin.analysis.sweep import process_pool
 from .frequency_response import first_harmonic
 
 DEFAULT_AMPLITUDES = (5e3, 10e3, 20e3, 30e3, 40e3, 50e3)
@@ -117,7 +117,7 @@ DISTORTION_LIMIT = 0.5
 def run_case(rig: Rig, mean: float, amplitude: float, freq: float, test: SineTest = SineTest()) -> dict:
     """One sine test; returns gain_db, phase_deg and the case's diagnostics, among them `distortion`: the
     rms of the load cell off its mean and fundamental over the command's rms (DISTORTION_LIMIT)."""
-    from ..loop import Twin
+    from elisa_twin.sim.loop import Twin
     t_s, n_m = test.plan(freq)
     T = rig.simulation.controller_period
     duration = math.ceil((t_s + n_m / freq) / T - 1e-9) * T

@@ -173,7 +173,7 @@ def analyze_envelope_runs(cap: dict, out_dir: str | Path, points=None, workers: 
         path.write_text(scenario_text(x0, pitch, name, deceleration))
         jobs.append((x0, pitch, name, str(path), str(out / "runs" / name)))
     if workers > 1 and len(jobs) > 1:
-        from ..sweep import process_pool
+        from elisa_twin.analysis.sweep import process_pool
         with process_pool(min(workers, len(jobs))) as ex:
             futs = [ex.submit(_run_point, j[3], j[4]) for j in jobs]
             results = []

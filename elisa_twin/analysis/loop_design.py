@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..params import Rig
+from elisa_twin.model.params import Rig
 from .margins import DEFAULT_FORCE, PAPER_GAIN_MARGIN_DB, PAPER_PHASE_MARGIN_DEG, Excitation, margins, plant_frf
 
 #: valve-command amplitudes [fraction of rated] of the plant measurements: 1 % is the margins'

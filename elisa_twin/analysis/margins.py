@@ -48,9 +48,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
-from ..loop import Twin
-from ..params import BENCH_FIXTURES, Rig
-from ..scenario import Scenario
+from elisa_twin.sim.loop import Twin
+from elisa_twin.model.params import BENCH_FIXTURES, Rig
+from elisa_twin.model.scenario import Scenario
 from .frequency_response import (estimate_frf, first_harmonic, force_controller_frf, log_sweep, ramped_sine,
                                  tone_periods)
 
@@ -195,7 +195,7 @@ def _run_tones(rig: Rig, force: float, closed: bool, freqs: np.ndarray, amps: np
     if workers <= 1 or len(tones) < 2:
         res = _tone_worker(rig, force, closed, tones, exc)
     else:
-        from ..sweep import process_pool
+        from elisa_twin.analysis.sweep import process_pool
         # balance by simulated time: deal the tones out longest first
         cost = [sum(tone_periods(f, exc.settle_periods, exc.settle_min, exc.periods, exc.measure_min)) / f
                 for _, f, _ in tones]

@@ -610,7 +610,7 @@ def rows_r7_wet(factor: float, run, disks: int, command: str) -> list[Row]:
     """The heavier aircraft on the wet runway (R7 on the wet runway): the time the wheel is locked
     (slip > R7_LOCK_SLIP) while braking above R7_LOCK_SPEED, its largest slip and the stop; informational,
     a lock is reported as the rig's limit (the anti-skid is tuned at the baseline mass)."""
-    from ..sequencer import BRAKING
+    from elisa_twin.control.sequencer import BRAKING
     t, slip, v, phase = (np.asarray(run[n]) for n in ("time", "slip", "drum_tip_speed", "phase"))
     dt = float(t[1] - t[0]) if t.size > 1 else 0.0
     fast = (phase == BRAKING) & (v > R7_LOCK_SPEED)

@@ -56,8 +56,8 @@ from pathlib import Path
 from ..errors import UserError
 from . import paper_results as P
 from .capability import SATURATION_LIMIT
-from ..params import BENCH_FIXTURES
-from ..paths import check_writable
+from elisa_twin.model.params import BENCH_FIXTURES
+from elisa_twin.model.paths import check_writable
 from .report import (FAIL, Row, comparison_table, failed_rows, not_run_row, readme_table, replace_between_markers,
                      report_json, report_markdown, results_table)
 
@@ -183,7 +183,7 @@ class _Runs:
         self.jobs, self.progress, self.futures, self.pool = jobs, progress, {}, None
         self.started = {}
         if parallel and jobs:
-            from ..sweep import process_pool
+            from elisa_twin.analysis.sweep import process_pool
             self.pool = process_pool(1)
             for key, (scenario, sets, out) in jobs.items():
                 self.futures[key] = self.pool.submit(_scenario_worker, scenario, sets, str(out))
@@ -217,7 +217,7 @@ class _Runs:
 
 class _Reproduction:
     def __init__(self, out: Path, out_text: str, rig: str, quick: bool, workers: int, progress: _Progress):
-        from ..params import load_rig
+        from elisa_twin.model.params import load_rig
         self.out, self.D, self.rig_name, self.quick, self.workers, self.progress = out, out_text, rig, quick, workers, progress
         self.rig = load_rig(rig)
         self.rows: list[Row] = []
@@ -594,7 +594,7 @@ def reproduce(out: str | Path = "runs/reproduce", *, quick: bool = False, rig: s
     pr = _Progress(progress)
     rep = _Reproduction(out, out_text, rig, quick, workers, pr)       # loads the rig: a bad name fails here
     prepare_out(out)
-    from ..outputs import machine_info
+    from elisa_twin.io.outputs import machine_info
     started = {"git_commit": _git_commit(), "machine": machine_info()}   # as at the start, before minutes of work
     rep.run_all()
     header = {
@@ -628,7 +628,7 @@ def _reproduce_rigs(out: Path, rigs: list[str], *, quick: bool, workers: int, pr
         if quick:
             raise UserError("--update-readme takes the table of a full run only (drop --quick)", key="--update-readme")
         readme_markers_present()
-    from ..params import load_rig
+    from elisa_twin.model.params import load_rig
     for g in rigs:                                   # every name checked before minutes of work
         load_rig(g)
     docs = {}

@@ -16,8 +16,8 @@ import time
 from concurrent.futures import Executor
 from pathlib import Path
 
-from ..paths import check_writable
-from ..sweep import InProcessExecutor, _check_workers, _executor
+from elisa_twin.model.paths import check_writable
+from elisa_twin.analysis.sweep import InProcessExecutor, _check_workers, _executor
 from . import methods
 from .evaluator import Evaluator
 from .report import write_outputs

@@ -69,9 +69,9 @@ import numpy as np
 from pydantic import Field, ValidationError
 
 from ..errors import UserError
-from ..params import Rig, load_rig, read_toml, unit_of
-from ..schema import Model, first_error
-from ..units import to_si
+from elisa_twin.model.params import Rig, load_rig, read_toml, unit_of
+from elisa_twin.model.schema import Model, first_error
+from elisa_twin.model.units import to_si
 
 FRF_COLUMNS = ("freq_hz", "gain_db", "phase_deg", "amplitude_n", "mean_n")
 TIMESERIES_COLUMNS = ("time_s", "force_cmd_n", "load_cell_n")

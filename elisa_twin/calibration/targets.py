@@ -30,7 +30,7 @@ import traceback
 import numpy as np
 
 from ..errors import UserError
-from ..params import BENCH_FIXTURES
+from elisa_twin.model.params import BENCH_FIXTURES
 
 #: the cost of a point the twin could not simulate (each residual at this value)
 FAILED_RESIDUAL = 1e3
@@ -41,7 +41,7 @@ def _wrap_deg(x: float) -> float:
 
 
 def _target_rig(target, rig_ref: str, sets: dict):
-    from ..params import load_rig
+    from elisa_twin.model.params import load_rig
     rig_sets = dict(sets)
     if target.fixture is not None:
         rig_sets["platform.fixture"] = target.fixture
@@ -55,7 +55,7 @@ class Runs:
         self.rig_ref, self.sets, self.done = rig_ref, sets, {}
 
     def get(self, target):
-        from ..run import resolve_inputs, simulate
+        from elisa_twin.io.run import resolve_inputs, simulate
         key = (target.scenario, repr(sorted(target.sets.items())), target.duration)
         if key not in self.done:
             inputs = resolve_inputs(target.scenario, {"scenario.rig": self.rig_ref, **target.sets, **self.sets})
@@ -155,7 +155,7 @@ def tracking_residuals(target, runs: Runs) -> tuple[list[float], dict]:
 def resonance_residuals(target, rig_ref: str, sets: dict) -> tuple[list[float], dict]:
     from ..command.aircraft import load_aircraft, with_mass_factor
     from ..command.gear_response import first_resonance
-    from ..params import load_rig
+    from elisa_twin.model.params import load_rig
     aircraft = with_mass_factor(load_aircraft(), target.mass_factor)
     r = first_resonance(aircraft, load_rig(rig_ref, sets), speed=target.speed, x0=target.x0)
     return [(r.frequency_hz - target.frequency_hz) / target.tolerance_hz], {
@@ -165,7 +165,7 @@ def resonance_residuals(target, rig_ref: str, sets: dict) -> tuple[list[float], 
 def replay(target, data: np.ndarray, rig_ref: str, sets: dict):
     """The twin stepped through a measured run: the file's force command (and drum tip speed, where given)
     as the inputs at each tick; returns the run's RunResult up to the file's last time."""
-    from ..run import build_twin, resolve_inputs
+    from elisa_twin.io.run import build_twin, resolve_inputs
     twin = build_twin(resolve_inputs(target.scenario, {"scenario.rig": rig_ref, **target.sets, **sets}))
     t_file, t_end = data[:, 0], float(data[-1, 0])
     has_drum = not np.isnan(data[0, 3])
@@ -192,7 +192,7 @@ def timeseries_residuals(target, data: np.ndarray, rig_ref: str, sets: dict) -> 
         raise UserError(f"the twin's run of {target.scenario} ended at {t[-1] if t.size else 0.0:g} s, before the "
                         f"file's last time {rows[-1, 0]:g} s", key="scenario")
     err = np.interp(rows[:, 0], t, f) - rows[:, 2]
-    from ..outputs import contact_lost
+    from elisa_twin.io.outputs import contact_lost
     caveats = (["contact_lost"] if contact_lost(result.signals) else []) + \
         (["protection tripped"] if any(k.startswith("trip_") for k in result.events) else [])
     return list(err / target.tolerance_n), {"rms_error_n": float(np.sqrt(np.mean(err ** 2))),

@@ -78,7 +78,7 @@ import numpy as np
 from numba import njit
 from pydantic import Field, model_validator
 
-from ..schema import Model, Q
+from elisa_twin.model.schema import Model, Q
 
 __all__ = [
     "AIRCRAFT_DIR",
@@ -184,8 +184,8 @@ class Aircraft(Model):
 
 def load_aircraft(ref: str | Path = "small-transport-6t") -> Aircraft:
     """An aircraft parameter file by shipped name (elisa_twin/data/aircraft) or path; strict."""
-    from ..params import read_toml, validate
-    from ..paths import resolve_data_file
+    from elisa_twin.model.params import read_toml, validate
+    from elisa_twin.model.paths import resolve_data_file
 
     path = resolve_data_file(ref, AIRCRAFT_DIR, "aircraft")
     doc = read_toml(path)

@@ -163,7 +163,7 @@ def _derivs(gen: ForceCommandGenerator, speed: float, y, u, sa_m, sa_n):
 def linearise(aircraft=None, rig=None, speed: float = DEFAULT_SPEED, *, generator: ForceCommandGenerator | None = None
               ) -> LinearModel:
     """Linear model about the static point at ``speed`` [m/s] (strut friction off, no c_eq yet)."""
-    from ..params import load_rig
+    from elisa_twin.model.params import load_rig
     from .aircraft import load_aircraft
 
     if generator is None:
@@ -302,7 +302,7 @@ def simulate_sine(x0: float, frequency: float, *, aircraft=None, rig=None, speed
     Returns a dict: first_harmonic_n (amplitude of the F_MLG fundamental), half_peak_to_peak_n, mean_n,
     static_n, max_n, min_n, max_stroke_m, min_stroke_m, frequency_hz, wavelength_m.
     """
-    from ..params import load_rig
+    from elisa_twin.model.params import load_rig
     from .aircraft import load_aircraft
 
     if generator is None:
@@ -355,7 +355,7 @@ def gear_response(aircraft=None, rig=None, *, speed: float = DEFAULT_SPEED, ampl
     - ``nonlinear_points``: generator time simulations at ``checks`` = ((X0 [m], f [Hz]), ...) at the
       reference speed, first harmonic and half peak-to-peak of F_MLG, with the linear value beside.
     """
-    from ..params import load_rig
+    from elisa_twin.model.params import load_rig
     from .aircraft import load_aircraft
 
     aircraft = aircraft or load_aircraft()

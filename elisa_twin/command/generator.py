@@ -56,7 +56,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .. import signals as SIG
+from elisa_twin.sim import signals as SIG
 from .aircraft import (
     AC_G,
     AC_MASS,

@@ -70,8 +70,8 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from ..errors import UserError
-from ..paths import read_text
-from ..schema import Model, Q
+from elisa_twin.model.paths import read_text
+from elisa_twin.model.schema import Model, Q
 
 __all__ = [
     "ISO8608_CLASSES",
@@ -717,7 +717,7 @@ def runway_from_config(items: list[dict[str, Any]] | None, *, source: str = "run
     An empty list or None is a flat runway. Bad input raises UserError naming ``source`` and the key
     ``elements.<i>.<field>``.
     """
-    from ..params import validate
+    from elisa_twin.model.params import validate
 
     if items is None:
         items = []
@@ -734,8 +734,8 @@ def runway_from_config(items: list[dict[str, Any]] | None, *, source: str = "run
 def load_runway(ref: str | Path):
     """A runway file (TOML with ``[[elements]]`` tables and an optional ``description``) by shipped name
     (``elisa_twin/data/runways/<name>.toml``) or path."""
-    from ..params import read_toml
-    from ..paths import resolve_data_file
+    from elisa_twin.model.params import read_toml
+    from elisa_twin.model.paths import resolve_data_file
 
     path = resolve_data_file(ref, RUNWAYS_DIR, "runway")
     doc = read_toml(path)

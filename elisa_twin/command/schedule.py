@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..units import to_si
+from elisa_twin.model.units import to_si
 
 KIND_CONSTANT, KIND_RAMP, KIND_SINE = 0, 1, 2
 

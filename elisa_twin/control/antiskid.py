@@ -21,7 +21,7 @@ receives a * brake_cmd.
 
 from __future__ import annotations
 
-from ..params import Antiskid as AntiskidParams
+from elisa_twin.model.params import Antiskid as AntiskidParams
 from .clip import clip
 from ..test_article.surfaces import Surface, peak_slip
 

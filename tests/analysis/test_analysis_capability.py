@@ -48,7 +48,7 @@ def test_capability_document_on_the_aircraft_model(tmp_path):
     from elisa_twin.command.gear_response import NO_LIFT_SPEED, linearise, required_force
     from elisa_twin.command.generator import ForceCommandGenerator
     from elisa_twin.command.aircraft import load_aircraft
-    from elisa_twin.params import load_rig
+    from elisa_twin.model.params import load_rig
     lm = linearise(speed=NO_LIFT_SPEED, generator=ForceCommandGenerator(load_aircraft(), load_rig("baseline")))
     for f, cap, x0 in zip(freqs[:2], doc["force_capability_n"][:2], doc["x0_max_m"][:2]):
         assert 0 < x0 < 0.1
@@ -61,7 +61,7 @@ def test_a_heavier_aircraft_demands_more_and_the_cli_takes_its_mass_factor(tmp_p
     closed-loop capability; X0_max falls (or stays) at every frequency, the document names the mass."""
     import json
 
-    from elisa_twin.cli import main
+    from elisa_twin.cli.main import main
     cl = {"mean_n": 30e3, "cases": [{"freq_hz": 10.0}],
           "amplitudes": [{"amplitude_n": 5e3, "bandwidth_hz": 3.0}, {"amplitude_n": 20e3, "bandwidth_hz": 1.5}]}
     src = tmp_path / "closed_loop.json"
@@ -161,7 +161,7 @@ def test_the_pitch_demand_is_the_aircraft_at_the_runways_speed_and_below_the_env
     from elisa_twin.command.gear_response import linearise, required_force
     from elisa_twin.command.generator import ForceCommandGenerator
     from elisa_twin.command.aircraft import load_aircraft
-    from elisa_twin.params import load_rig
+    from elisa_twin.model.params import load_rig
     cl = {"mean_n": 30e3, "cases": [{"freq_hz": 0.2}, {"freq_hz": 30.0}],
           "amplitudes": [{"amplitude_n": 10e3, "bandwidth_hz": 4.0}, {"amplitude_n": 30e3, "bandwidth_hz": 2.5}]}
     freqs = [1.6, 2.25]
@@ -183,7 +183,7 @@ def test_the_cli_writes_a_pitch_document(tmp_path, capsys):
     """`analyze capability --demand pitch`: the table over speeds (0 and 5 m/s here), the shortest pitches from it."""
     import json
 
-    from elisa_twin.cli import main
+    from elisa_twin.cli.main import main
     src = tmp_path / "closed_loop.json"
     src.write_text(json.dumps({"mean_n": 30e3, "cases": [{"freq_hz": 10.0}],
                                "amplitudes": [{"amplitude_n": 20e3, "bandwidth_hz": 3.0}]}))

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from elisa_twin.analysis.cli import parse_amplitudes
-from elisa_twin.cli import main
+from elisa_twin.cli.analyze import parse_amplitudes
+from elisa_twin.cli.main import main
 from elisa_twin.errors import UserError
 
 

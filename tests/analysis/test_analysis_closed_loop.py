@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from elisa_twin.analysis import closed_loop as CL
-from elisa_twin.params import load_rig
+from elisa_twin.model.params import load_rig
 
 
 @pytest.fixture(scope="module")

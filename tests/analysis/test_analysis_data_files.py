@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from elisa_twin.paths import DATA_DIR
-from elisa_twin.run import resolve_inputs
-from elisa_twin.sweep import expand_cases, load_sweep
+from elisa_twin.model.paths import DATA_DIR
+from elisa_twin.io.run import resolve_inputs
+from elisa_twin.analysis.sweep import expand_cases, load_sweep
 
 
 def test_bypass_sweep_file():

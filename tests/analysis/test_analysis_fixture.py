@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from elisa_twin.analysis.closed_loop import run_case, sine_scenario
-from elisa_twin.loop import Twin
-from elisa_twin.params import load_rig
+from elisa_twin.sim.loop import Twin
+from elisa_twin.model.params import load_rig
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +36,7 @@ def test_blocked_load_follows_a_slow_sine_at_any_mean(locked):
 
 @pytest.mark.parametrize("fixture", ["locked", "spring"])
 def test_the_cli_takes_the_fixture(tmp_path, fixture):
-    from elisa_twin.cli import main
+    from elisa_twin.cli.main import main
     code = main(["analyze", "closed-loop", "--fixture", fixture, "--amplitudes", "5kN", "--freqs", "1",
                  "--quick", "--workers", "1", "--out", str(tmp_path)])
     assert code == 0

@@ -13,7 +13,7 @@ import pytest
 from elisa_twin.actuation.electrohydraulic_hla import force_loop_gains
 from elisa_twin.analysis import loop_design as LD
 from elisa_twin.analysis.frequency_response import force_controller_frf
-from elisa_twin.params import load_rig
+from elisa_twin.model.params import load_rig
 
 T = 1e-3                       # controller period of the baseline [s]
 F = np.geomspace(0.1, 400.0, 900)   # below the 500 Hz Nyquist frequency

@@ -13,7 +13,7 @@ import pytest
 from elisa_twin.analysis import margins as M
 from elisa_twin.analysis.frequency_response import first_harmonic, force_controller_frf
 from elisa_twin.control.force_loop import ForceLoop, ForceLoopGains
-from elisa_twin.params import load_rig
+from elisa_twin.model.params import load_rig
 
 
 @pytest.fixture(scope="module")

@@ -129,7 +129,7 @@ def test_the_cli_runs_a_point_and_names_the_envelope_it_judged(tmp_path, capsys)
     its verdict printed with the document and its demand; the JSON says it was judged against that demand."""
     import json
 
-    from elisa_twin.cli import main
+    from elisa_twin.cli.main import main
     cap = _cap() | {"demand_kind": "pitch", "pitch_speeds_mps": [0.0, 60.0],
                     "x0_max_by_speed_m": [_cap()["x0_max_m"]] * 2}
     src = tmp_path / "capability.json"

@@ -14,7 +14,7 @@ import pytest
 
 from elisa_twin.analysis import paper_results as P
 from elisa_twin.analysis import report as R
-from elisa_twin.cli import main
+from elisa_twin.cli.main import main
 
 # ---- pass / fail from values and tolerances (pure) ---------------------------------------------------
 
@@ -131,7 +131,7 @@ def test_iri_of_the_paper_runways_and_disks_for_mass():
     assert P.sinusoid_iri(0.006, 10.0) > 2.0                   # the paper's 6 mm / 10 m: above 2 mm/m
     assert P.sinusoid_iri(0.0, 10.0) == 0.0
     assert P.sinusoid_iri(0.012, 10.0) == pytest.approx(2 * P.sinusoid_iri(0.006, 10.0), rel=1e-6)
-    from elisa_twin.params import load_rig
+    from elisa_twin.model.params import load_rig
     rig = load_rig("baseline")
     assert P.equivalent_mass(rig, rig.inertia_disks.count) == pytest.approx(3000.0)    # half the 6 t aircraft
     assert P.disks_for_mass(rig, 1.0) == rig.inertia_disks.count

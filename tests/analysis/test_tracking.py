@@ -84,7 +84,7 @@ def test_analyze_tracking_command(tmp_path, capsys):
     import json
 
     from elisa_twin.api import Run
-    from elisa_twin.cli import main
+    from elisa_twin.cli.main import main
     s = _signals(2.2, 0.7, 0.02)
     Run(pa.table(s), {"events_s": {}}, {}).save(tmp_path / "run", rerun=False)
     assert main(["analyze", "tracking", str(tmp_path / "run"), "--speeds", "19,25", "--json"]) == 0

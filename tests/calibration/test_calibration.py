@@ -12,7 +12,7 @@ import pytest
 import elisa_twin.calibration.evaluator as evaluator_module
 from elisa_twin.calibration import calibrate, load_spec
 from elisa_twin.calibration.spec import Parameter
-from elisa_twin.cli import main
+from elisa_twin.cli.main import main
 from elisa_twin.errors import UserError
 
 # the stand-in: residuals of two "targets" whose optimum is mass 380 kg, guide damping 800 N s/m
@@ -179,7 +179,7 @@ def test_frf_target_runs_the_twin(tmp_path):
     """One real evaluation: an FRF point measured by the twin itself has residual ~0 at the same rig."""
     from elisa_twin.analysis.closed_loop import run_case
     from elisa_twin.calibration.targets import evaluate
-    from elisa_twin.params import load_rig
+    from elisa_twin.model.params import load_rig
     c = run_case(load_rig("paper-eq1"), 30e3, 5e3, 3.0)
     (tmp_path / "m.csv").write_text(f"freq_hz,gain_db,phase_deg,amplitude_n,mean_n\n3.0,{c['gain_db']},"
                                     f"{c['phase_deg']},5000,30000\n")
@@ -240,7 +240,7 @@ def test_a_limit_cycle_is_a_residual_and_a_caveat():
 
 
 def test_the_shipped_paper_calibration_spec_loads():
-    from elisa_twin.paths import DATA_DIR
+    from elisa_twin.model.paths import DATA_DIR
     spec = load_spec(DATA_DIR / "calibrations" / "e-lisa-paper.toml")
     assert spec.rig.name == "e-lisa-paper" and len(spec.parameters) == 5
     assert [t.kind for t in spec.targets] == ["margins", "bandwidth", "bandwidth", "summary"]
@@ -260,7 +260,7 @@ def test_tracking_target_reads_r6_from_a_run():
     from elisa_twin.analysis.tracking import force_tracking_gain
     from elisa_twin.calibration.spec import TrackingTarget
     from elisa_twin.calibration.targets import Runs, tracking_residuals
-    from elisa_twin.run import resolve_inputs, simulate
+    from elisa_twin.io.run import resolve_inputs, simulate
     t = TrackingTarget(name="r6", kind="tracking", scenario="sine-5kN-2Hz", speeds=(0.0, 1.0), duration=2.0,
                        gain_db=0.0, gain_tolerance_db=1.0, lag_max_deg=0.0, lag_tolerance_deg=5.0)
     runs = Runs("baseline", {})
@@ -279,7 +279,7 @@ def test_resonance_target_is_r3s_figure():
     from elisa_twin.calibration.spec import ResonanceTarget
     from elisa_twin.calibration.targets import resonance_residuals
     from elisa_twin.command.gear_response import first_resonance
-    from elisa_twin.params import load_rig
+    from elisa_twin.model.params import load_rig
     t = ResonanceTarget(name="r3", kind="resonance", frequency_hz=2.25, tolerance_hz=0.05)
     res, d = resonance_residuals(t, "baseline", {})
     f = first_resonance(None, load_rig("baseline")).frequency_hz

@@ -1,4 +1,4 @@
-"""The commands' registry (elisa_twin/commands.py) and the parser generated from it: every command is
+"""The commands' registry (elisa_twin/cli/registry.py) and the parser generated from it: every command is
 reachable; an option that fronts an API parameter takes its default from the API function's signature (a
 changed signature changes it), and carries no default of its own."""
 
@@ -9,8 +9,8 @@ import inspect
 
 import pytest
 
-from elisa_twin.cli import build_parser
-from elisa_twin.commands import COMMANDS, Option
+from elisa_twin.cli.main import build_parser
+from elisa_twin.cli.registry import COMMANDS, Option
 
 LEAVES = [c for c in COMMANDS if c.subcommands is None]
 GROUPS = [c for c in COMMANDS if c.subcommands is not None]

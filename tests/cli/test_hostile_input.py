@@ -2,7 +2,7 @@
 files, runway CSVs, sweep files, argv), the answer is a valid run or exactly one line `error: ...` on stderr
 with exit code 2: never a traceback, never a half-written output folder.
 
-The CLI runs in-process (`elisa_twin.cli.main`), each example in a fresh, empty working folder; a valid run is
+The CLI runs in-process (`elisa_twin.cli.main.main`), each example in a fresh, empty working folder; a valid run is
 cut to 10 ms of simulated time, and a sweep's cases run in-process (the local pool is tested in
 tests/system/test_system_sweep.py). The numbers of examples are kept for a run of about a minute;
 HOSTILE_SCALE=5 multiplies them for a longer hunt."""
@@ -24,10 +24,10 @@ import tomli_w
 from hypothesis import HealthCheck, assume, event, example, given, settings
 from hypothesis import strategies as st
 
-from elisa_twin.cli import main
-from elisa_twin.params import flatten, load_rig
-from elisa_twin.paths import DATA_DIR, RIGS_DIR, SCENARIOS_DIR
-from elisa_twin.sweep import InProcessExecutor
+from elisa_twin.cli.main import main
+from elisa_twin.model.params import flatten, load_rig
+from elisa_twin.model.paths import DATA_DIR, RIGS_DIR, SCENARIOS_DIR
+from elisa_twin.analysis.sweep import InProcessExecutor
 
 DURATION = "0.01"                                   # s: a valid run costs ~0.25 s in-process
 RUN = ["--duration", DURATION, "--no-rerun", "--quiet"]
@@ -114,7 +114,7 @@ def slow_timestep(key: str, text: str) -> bool:
     """A valid but tiny simulation.timestep: 10 ms would take minutes of wall time."""
     if key != "simulation.timestep":
         return False
-    from elisa_twin.units import to_si
+    from elisa_twin.model.units import to_si
     try:
         value = tomllib.loads(f"v = {text}")["v"]
     except (ValueError, RecursionError):
@@ -541,7 +541,7 @@ def n_cases(doc: dict) -> int:
 @example(doc={"scenario": "short.toml", "grid": {"platform.mass": [300]}, "duration": "-1 s"}, workers=None)
 def test_sweep_files(doc, workers, capfd, monkeypatch):
     assume(n_cases(doc) <= 4)
-    monkeypatch.setattr(importlib.import_module("elisa_twin.sweep"), "make_executor",
+    monkeypatch.setattr(importlib.import_module("elisa_twin.analysis.sweep"), "make_executor",
                         lambda workers, cluster: (InProcessExecutor(), lambda abort=False: None))
     with sandbox() as folder:
         (folder / "short.toml").write_text(SHORT_SCENARIO)
@@ -635,7 +635,7 @@ def test_iri_of_a_profile_too_long_to_resample(capfd):
 
 def test_iri_with_a_segment_too_small_for_the_profile(capfd):
     """--segment 1e-6 on a shipped runway used to loop ~3e8 times: refused in one line."""
-    from elisa_twin.paths import DATA_DIR
+    from elisa_twin.model.paths import DATA_DIR
     csv = DATA_DIR / "runways" / "synthetic-class-b-300m.csv"
     with sandbox() as folder:
         before = tree(folder)
@@ -658,7 +658,7 @@ def test_a_folder_named_like_a_shipped_scenario_does_not_hide_it(tmp_path, monke
     """After `run sine-5kN-2Hz --out sine-5kN-2Hz`, the shipped name still resolves from that working
     directory (it failed "file not found"); a name with a separator or .toml stays a path."""
     from elisa_twin.errors import UserError
-    from elisa_twin.paths import resolve_data_file
+    from elisa_twin.model.paths import resolve_data_file
     monkeypatch.chdir(tmp_path)
     (tmp_path / "sine-5kN-2Hz").mkdir()
     assert resolve_data_file("sine-5kN-2Hz", SCENARIOS_DIR, "scenario") == SCENARIOS_DIR / "sine-5kN-2Hz.toml"

@@ -12,7 +12,7 @@ import pytest
 from actuators.hydraulics import cylinder as cyl
 from elisa_twin.actuation.electrohydraulic_hla import compensation_params, hla_params
 from elisa_twin.control.compensation import ActuatorCompensation
-from elisa_twin.params import load_rig
+from elisa_twin.model.params import load_rig
 
 T = 1e-3
 

@@ -100,7 +100,7 @@ def test_a_capillary_bundle_in_the_orifice_law_is_hagen_poiseuille():
     area n pi d^2 / 4, hydraulic diameter d and lambda_crit = 128 C_d L / d. Its laminar slope is
     n pi d^4 / (128 mu L) (Hagen-Poiseuille), and at 63 bar the flow stays within 1 % of linear."""
     from elisa_twin.actuation.electrohydraulic_hla import hla_params
-    from elisa_twin.params import load_rig
+    from elisa_twin.model.params import load_rig
     rig = load_rig("baseline")
     p = hla_params(rig)
     bp, fluid, temp = p.bypass, p.fluid, rig.hydraulics.oil_temperature

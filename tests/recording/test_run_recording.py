@@ -9,9 +9,9 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 from rerun.chunk import RrdReader
 
-from elisa_twin.mujoco_rig import MOVING_BODIES
-from elisa_twin.signals import groups as signal_groups
-from elisa_twin.run import run_scenario
+from elisa_twin.model.mujoco_rig import MOVING_BODIES
+from elisa_twin.sim.signals import groups as signal_groups
+from elisa_twin.io.run import run_scenario
 
 
 def test_run_recording_matches_the_parquet(tmp_path):

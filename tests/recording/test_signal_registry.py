@@ -1,15 +1,15 @@
-"""The signal registry (elisa_twin/signals.py) is the one declaration: the loop's columns, the blocks' signals,
+"""The signal registry (elisa_twin/sim/signals.py) is the one declaration: the loop's columns, the blocks' signals,
 the recording's groups and docs/signals.md all come from it."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from elisa_twin import loop, signals as SIG
+from elisa_twin.sim import loop, signals as SIG
 from elisa_twin.actuation.electrohydraulic_hla import ElectroHydraulicHla
 from elisa_twin.actuation.electromechanical_brake import ElectromechanicalBrake
 from elisa_twin.command.generator import SIGNALS as AIRCRAFT_SIGNALS
-from elisa_twin.run import build_twin, resolve_inputs
+from elisa_twin.io.run import build_twin, resolve_inputs
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "signals.md"
 
@@ -41,4 +41,4 @@ def test_every_signal_has_a_unit_a_group_a_rate_and_a_meaning():
 
 
 def test_the_signal_list_in_docs_is_current():
-    assert DOC.read_text() == SIG.markdown(), "regenerate: python -m elisa_twin.signals > docs/signals.md"
+    assert DOC.read_text() == SIG.markdown(), "regenerate: python -m elisa_twin.sim.signals > docs/signals.md"

@@ -10,7 +10,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pytest
 
-from elisa_twin.signals import VIEWS
+from elisa_twin.sim.signals import VIEWS
 from PIL import Image
 from rerun.chunk import RrdReader
 
@@ -181,7 +181,7 @@ def test_blueprint_views_follow_the_signals(rrd):
 
 
 def test_viz_knows_no_signal_names_of_its_own():
-    """viz holds no list of the rig's signals (the views come from the caller, elisa_twin/signals.py); two signals
+    """viz holds no list of the rig's signals (the views come from the caller, elisa_twin/sim/signals.py); two signals
     of one caller's view get distinct colours."""
     import viz.layout as layout
     assert not any(hasattr(layout, n) for n in ("OVERVIEW", "GROUP_OF"))

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from elisa_twin.params import load_rig
+from elisa_twin.model.params import load_rig
 
 MJCF = Path(__file__).resolve().parents[2] / "mjcf"
 

@@ -9,9 +9,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from elisa_twin.mujoco_rig import ACTUATORS, JOINTS, RigAdapter, build_model
-from elisa_twin.params import load_rig
-from elisa_twin.paths import mjcf_dir
+from elisa_twin.model.mujoco_rig import ACTUATORS, JOINTS, RigAdapter, build_model
+from elisa_twin.model.params import load_rig
+from elisa_twin.model.paths import mjcf_dir
 
 OBJECTS = {
     "body": (mujoco.mjtObj.mjOBJ_BODY, "nbody"), "joint": (mujoco.mjtObj.mjOBJ_JOINT, "njnt"),

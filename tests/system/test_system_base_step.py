@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from elisa_twin.run import resolve_inputs, simulate
-from elisa_twin.sequencer import PHASE_NAMES
+from elisa_twin.io.run import resolve_inputs, simulate
+from elisa_twin.control.sequencer import PHASE_NAMES
 
 G = 9.80665
 M_AXLE = 40.0             # kg: axle 22 kg + wheel 18 kg (mjcf/rig.xml), the mass between tire and strut

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from elisa_twin import signals as SIG
+from elisa_twin.sim import signals as SIG
 from elisa_twin.actuation import Brake, LoadActuator, make_brake, make_load_actuator
-from elisa_twin.kernels import kernel_of
-from elisa_twin.params import load_rig
+from elisa_twin.sim.kernels import kernel_of
+from elisa_twin.model.params import load_rig
 
 
 @pytest.mark.parametrize("sets", [{}, {"hla.model": "ideal"}, {"brake.model": "ideal"}],

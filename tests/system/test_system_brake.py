@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from elisa_twin.run import resolve_inputs, simulate
+from elisa_twin.io.run import resolve_inputs, simulate
 
 
 def _braking(result, min_speed):
@@ -31,7 +31,7 @@ def test_brake_control_unit_limits_the_clamp_command_to_the_emas_rating():
     """F_cmd = min(T / (f_eb r N), F_max): 3 kN m asks 21.4 kN (below the 40 kN rating, unchanged), 8 kN m 57.1 kN,
     limited to 40 kN and reported with its time (one controller period per call) and the largest demand."""
     from elisa_twin.actuation.electromechanical_brake import ElectromechanicalBrake
-    from elisa_twin.params import load_rig
+    from elisa_twin.model.params import load_rig
     rig = load_rig("baseline")
     brake = ElectromechanicalBrake(rig)
     brake.control(0.0, 3000.0, None)

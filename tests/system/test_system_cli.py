@@ -12,10 +12,10 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
-from elisa_twin.cli import main
-from elisa_twin.loop import SIGNALS
-from elisa_twin.params import load_rig
-from elisa_twin.paths import DATA_DIR, RIGS_DIR, SCENARIOS_DIR
+from elisa_twin.cli.main import main
+from elisa_twin.sim.loop import SIGNALS
+from elisa_twin.model.params import load_rig
+from elisa_twin.model.paths import DATA_DIR, RIGS_DIR, SCENARIOS_DIR
 
 SHIPPED = sorted(RIGS_DIR.glob("*.toml")) + sorted(SCENARIOS_DIR.glob("*.toml"))
 STABLE = ["time", "phase", "force_cmd", "force_hla", "platform_z", "shock_stroke", "tire_force", "drum_speed",

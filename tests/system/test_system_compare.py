@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from elisa_twin.compare import Tolerances, Windows, compare_signals, load_tolerances
+from elisa_twin.analysis.compare import Tolerances, Windows, compare_signals, load_tolerances
 from elisa_twin.errors import UserError
 
 T = np.arange(0.0, 2.0, 0.01)                       # 10 ms samples, as the goldens

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from elisa_twin.outputs import contact_lost
-from elisa_twin.sequencer import LOADING, STANDSTILL
+from elisa_twin.io.outputs import contact_lost
+from elisa_twin.control.sequencer import LOADING, STANDSTILL
 
 
 def test_the_landing_reports_its_contact_loss(landing_run):

@@ -10,7 +10,7 @@ import pytest
 
 import elisa_twin as et
 from elisa_twin.errors import UserError
-from elisa_twin.scenario import load_scenario
+from elisa_twin.model.scenario import load_scenario
 
 
 def _win(r, name, t0, t1):

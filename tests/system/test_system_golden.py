@@ -18,9 +18,9 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
-from elisa_twin.compare import compare_signals, format_report, load_tolerances, version_mismatch
-from elisa_twin.outputs import machine_info, package_versions, signals_table
-from elisa_twin.run import resolve_inputs, simulate
+from elisa_twin.analysis.compare import compare_signals, format_report, load_tolerances, version_mismatch
+from elisa_twin.io.outputs import machine_info, package_versions, signals_table
+from elisa_twin.io.run import resolve_inputs, simulate
 
 GOLDEN = Path(__file__).resolve().parent.parent / "golden"
 CASES = {"sine-5kN-2Hz": 2.5, "landing-dry-55": 5.0}   # scenario: simulated seconds

@@ -85,7 +85,7 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 def test_no_import_cycles():
     graph = import_graph()
-    assert len(graph) > 50 and "elisa_twin.loop" in graph["elisa_twin.run"]
+    assert len(graph) > 50 and "elisa_twin.sim.loop" in graph["elisa_twin.io.run"]
     assert cycles(graph) == []
 
 

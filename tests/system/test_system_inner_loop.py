@@ -1,4 +1,4 @@
-"""The compiled inner loop (elisa_twin/compiled_loop.py) against the Python loop it replaces (loop.py,
+"""The compiled inner loop (elisa_twin/sim/compiled_loop.py) against the Python loop it replaces (loop.py,
 `Twin(inner_loop="python")`, the reference): every recorded signal, pose, event and the step count
 bit for bit, on the landing (aircraft model, E-brake, anti-skid), the sine characterization, the EMA
 faults, a protection trip, the ideal HLA and brake, other record / pose periods and the live blocks;
@@ -12,9 +12,9 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from elisa_twin.loop import Twin
-from elisa_twin.run import resolve_inputs
-from elisa_twin.sweep import InProcessExecutor
+from elisa_twin.sim.loop import Twin
+from elisa_twin.io.run import resolve_inputs
+from elisa_twin.analysis.sweep import InProcessExecutor
 
 
 def _run(scenario, duration, sets=None, inner_loop="auto", on_block=None):
@@ -163,7 +163,7 @@ def test_a_reused_python_loop_twin_repeats_its_run():
 
 
 def test_in_process_sweep_cases_equal_the_python_loop(tmp_path):
-    from elisa_twin.sweep import sweep
+    from elisa_twin.analysis.sweep import sweep
     path = tmp_path / "sw.toml"
     path.write_text('scenario = "sine-5kN-2Hz"\nduration = "0.3 s"\n[grid]\n"tire.stiffness" = ["1.2 MN/m", "1.6 MN/m"]\n')
     sweep(path, tmp_path / "out", executor=InProcessExecutor(), progress=False)
@@ -180,7 +180,7 @@ def test_bench_reports_every_variant_and_writes_its_json(tmp_path, capsys):
     """elisa-twin bench on a 20 ms slice: the figures of every variant are there (no timing asserted)."""
     import json
 
-    from elisa_twin.cli import main
+    from elisa_twin.cli.main import main
     assert main(["bench", "--duration", "0.02", "--json", "--out", str(tmp_path / "bench.json")]) == 0
     figures = json.loads((tmp_path / "bench.json").read_text())
     assert json.loads(capsys.readouterr().out) == figures
@@ -202,13 +202,13 @@ def test_bench_sweep_reports_the_scaling(tmp_path, capsys):
     import json
     import os
 
-    from elisa_twin.cli import main
+    from elisa_twin.cli.main import main
     assert main(["bench", "--sweep", "--cases", "2", "--duration", "0.02", "--json"]) == 0
     figures = json.loads(capsys.readouterr().out)
     assert figures["sweep_cases"] == 2 and figures["sweep_wall_1_worker_s"] > 0 and figures["sweep_wall_2_workers_s"] > 0
     assert figures["sweep_efficiency_per_worker"] == pytest.approx(
         figures["sweep_wall_1_worker_s"] / (2 * figures["sweep_wall_2_workers_s"]), rel=0.01)
-    from elisa_twin.sweep import _SINGLE_THREAD
+    from elisa_twin.analysis.sweep import _SINGLE_THREAD
     assert all(os.environ.get(var) for var in _SINGLE_THREAD)        # inherited by the spawned workers
     assert main(["bench", "--sweep", "--cases", "1"]) == 2
 
@@ -220,7 +220,7 @@ def test_locked_fixture_with_an_injection_is_bit_identical(closed):
     import math
 
     from elisa_twin.analysis.margins import operating_point_scenario
-    from elisa_twin.params import load_rig
+    from elisa_twin.model.params import load_rig
     rig = load_rig("baseline", {"platform.fixture": "locked"})
     sc = operating_point_scenario(0.0, 0.4, rig)
     got = {}
@@ -236,7 +236,7 @@ def test_locked_fixture_with_an_injection_is_bit_identical(closed):
 
 def test_the_kernel_refuses_to_record_past_its_table(monkeypatch):
     """numba checks no bounds: a record row beyond the table is an IndexError, not a write past it."""
-    import elisa_twin.compiled_loop as C
+    import elisa_twin.sim.compiled_loop as C
     captured = {}
     original = C.array_table
 
@@ -261,7 +261,7 @@ def test_the_kernel_table_refuses_a_wrong_array():
     """array_table: every array of ARRAYS, in order, C-contiguous, writeable, of its dtype and ndim."""
     import numpy as np
 
-    import elisa_twin.compiled_loop as C
+    import elisa_twin.sim.compiled_loop as C
     good = {name: np.zeros((2,) * ndim, dtype=dtype) for name, dtype, ndim in C.ARRAYS}
     table = C.array_table(good)
     assert table.shape == (len(C.ARRAYS), 4) and table[C.AR_POS, 1:].tolist() == [2, 2, 2]
@@ -281,7 +281,7 @@ def test_the_cli_runs_either_loop_to_the_same_bytes(tmp_path):
     which loop ran (and `compare` does not count it as a difference)."""
     import json
 
-    from elisa_twin.cli import main
+    from elisa_twin.cli.main import main
     for loop in ("python", "compiled"):
         assert main(["run", "sine-5kN-2Hz", "--duration", "0.3", "--no-rerun", "--quiet", "--inner-loop", loop,
                      "--out", str(tmp_path / loop)]) == 0

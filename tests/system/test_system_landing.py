@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from scipy.linalg import eigh
 
-from elisa_twin.loop import shock_absorber_params
-from elisa_twin.run import resolve_inputs, simulate
-from elisa_twin.sequencer import PHASES
+from elisa_twin.sim.loop import shock_absorber_params
+from elisa_twin.io.run import resolve_inputs, simulate
+from elisa_twin.control.sequencer import PHASES
 from elisa_twin.test_article import gas_force, stroke_at_static_load
 
 G = 9.80665

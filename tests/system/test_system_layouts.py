@@ -24,7 +24,7 @@ from actuators.hydraulics import servovalve as sv
 from actuators.layout import Layout
 from elisa_twin.command import landing_gear as lg
 from elisa_twin.command.aircraft import load_aircraft
-from elisa_twin.loop import shock_absorber_params, tire_params
+from elisa_twin.sim.loop import shock_absorber_params, tire_params
 from elisa_twin.test_article import shock_absorber as sa
 from elisa_twin.test_article import tire
 

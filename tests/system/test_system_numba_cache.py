@@ -32,7 +32,7 @@ def test_the_digest_follows_every_source_file(tmp_path):
 
 
 def _cache_paths(env, first="") -> list[str]:
-    code = (f"{first}import os, elisa_twin, elisa_twin.plant as p, actuators.hydraulics as h; "
+    code = (f"{first}import os, elisa_twin, elisa_twin.sim.plant as p, actuators.hydraulics as h; "
             "print(os.environ.get('NUMBA_CACHE_DIR', '')); "
             "print(p.plant_step._cache._cache_path); print(h.hla_substeps._cache._cache_path)")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from elisa_twin.run import resolve_inputs, run_scenario, simulate
+from elisa_twin.io.run import resolve_inputs, run_scenario, simulate
 
 
 def test_identical_inputs_give_bit_identical_parquet(tmp_path):
@@ -20,7 +20,7 @@ def test_a_reused_twin_repeats_its_run_bit_for_bit():
     """Twin.run twice on one Twin (aircraft model, touchdown at 1.83 s, braking not reached): every signal
     equal, the aircraft-model generator's included (it is reset with the run, not left at the last
     run's end state until the next touchdown)."""
-    from elisa_twin.loop import Twin
+    from elisa_twin.sim.loop import Twin
     inputs = resolve_inputs("landing-dry-55")
     twin = Twin(inputs.rig, inputs.scenario)
     first = twin.run(duration=2.2, progress=False).signals

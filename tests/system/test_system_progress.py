@@ -3,7 +3,7 @@ would stop short, and every shown progress ends with where the run stopped."""
 
 from __future__ import annotations
 
-from elisa_twin import loop
+from elisa_twin.sim import loop
 
 
 def _progress(monkeypatch, open_end):

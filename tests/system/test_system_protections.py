@@ -11,8 +11,8 @@ import pytest
 
 import elisa_twin as et
 from elisa_twin.errors import UserError
-from elisa_twin.protections import MONITORS, Detector, Protections
-from elisa_twin.sequencer import EMERGENCY, PHASE_NAMES
+from elisa_twin.control.protections import MONITORS, Detector, Protections
+from elisa_twin.control.sequencer import EMERGENCY, PHASE_NAMES
 
 T = 1e-3                       # the baseline's controller period
 RIG = et.load_rig("baseline")

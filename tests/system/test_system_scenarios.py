@@ -12,8 +12,8 @@ import pytest
 from rerun.chunk import RrdReader
 
 from elisa_twin.command.generator import SIGNALS as GENERATOR_SIGNALS
-from elisa_twin.paths import DATA_DIR, SCENARIOS_DIR
-from elisa_twin.run import resolve_inputs, run_scenario, simulate
+from elisa_twin.model.paths import DATA_DIR, SCENARIOS_DIR
+from elisa_twin.io.run import resolve_inputs, run_scenario, simulate
 
 SCENARIOS = sorted(p.stem for p in SCENARIOS_DIR.glob("*.toml"))
 

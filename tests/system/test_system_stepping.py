@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from elisa_twin.analysis.closed_loop import sine_scenario
-from elisa_twin.loop import Twin
-from elisa_twin.params import load_rig
-from elisa_twin.run import resolve_inputs
+from elisa_twin.sim.loop import Twin
+from elisa_twin.model.params import load_rig
+from elisa_twin.io.run import resolve_inputs
 
 
 def _twin(duration=2.6, **kw):

@@ -14,10 +14,10 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
-from elisa_twin.cli import main
-from elisa_twin.compare import compare_runs
-from elisa_twin.run import run_scenario
-from elisa_twin.sweep import _exit_when_orphaned, expand_cases, load_sweep, sweep
+from elisa_twin.cli.main import main
+from elisa_twin.analysis.compare import compare_runs
+from elisa_twin.io.run import run_scenario
+from elisa_twin.analysis.sweep import _exit_when_orphaned, expand_cases, load_sweep, sweep
 
 SWEEP = """
 scenario = "sine-5kN-2Hz"

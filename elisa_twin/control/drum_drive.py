@@ -11,7 +11,7 @@ position command is issued to the moving platform". Torque acts on the drum hing
 
 from __future__ import annotations
 
-from .params import DrumMotor
+from elisa_twin.model.params import DrumMotor
 
 
 class DrumDrive:

@@ -11,7 +11,7 @@ from typing import Annotated, Any
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
 
-from .units import to_si
+from elisa_twin.model.units import to_si
 
 
 def Q(unit: str, **constraints: Any):  # noqa: N802 - reads like a type

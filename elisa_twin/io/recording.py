@@ -19,9 +19,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from . import signals as SIG
-from .errors import UserError
-from .mujoco_rig import MOVING_BODIES
+from elisa_twin.sim import signals as SIG
+from elisa_twin.errors import UserError
+from elisa_twin.model.mujoco_rig import MOVING_BODIES
 
 ARROW_SCALE = 2.5e-5            # m/N: 40 kN draws as 1 m
 ARROW_OFFSET = (0.0, -0.35, 0.0)  # beside the rod and strut (the forces act on the centre line)
@@ -89,8 +89,8 @@ def rebuild_recording(run_dir: Path, camera: bool = False) -> Path:
 
     from viz.rebuild import joint_columns_from_signals, poses_from_joint_signals
 
-    from .mujoco_rig import build_model
-    from .inputs import resolve_inputs
+    from elisa_twin.model.mujoco_rig import build_model
+    from elisa_twin.io.inputs import resolve_inputs
     run_dir = Path(run_dir)
     sig_path, params = run_dir / "signals.parquet", run_dir / "params.resolved.toml"
     for p in (sig_path, params):

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import plant as P
+from elisa_twin.sim import plant as P
 
 
 @dataclass(slots=True)

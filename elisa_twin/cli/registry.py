@@ -1,10 +1,10 @@
 """The `elisa-twin` commands, each declared once: its options, its handler and the API functions it fronts.
 
-`COMMANDS` lists every command (`("run",)`) and every analysis (`("analyze", "margins")`); `elisa_twin.cli`
+`COMMANDS` lists every command (`("run",)`) and every analysis (`("analyze", "margins")`); `elisa_twin.cli.main`
 generates its parser from it. An option that passes its value to an API parameter names it (`api="workers"`)
 and takes that parameter's default from the function's signature, its help's "(default X)" with it; an
 option of no API parameter carries its own default. The handlers of the top-level commands are here,
-those of the analyses in analysis/cli.py.
+those of the analyses in `cli/analyze.py`.
 """
 
 from __future__ import annotations
@@ -22,9 +22,9 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Callable
 
-from .analysis import cli as analyses
-from .errors import UserError
-from .paths import check_writable
+from elisa_twin.cli import analyze as analyses
+from elisa_twin.errors import UserError
+from elisa_twin.model.paths import check_writable
 
 
 @dataclass(frozen=True)
@@ -140,9 +140,9 @@ def sigterm_unwinds():
 # ---- the top-level commands' handlers --------------------------------------------------------------------
 
 def _cmd_run(args) -> int:
-    from .run import parse_set, run_scenario
+    from elisa_twin.io.run import parse_set, run_scenario
     if args.rerun_only:
-        from .recording import rebuild_recording
+        from elisa_twin.io.recording import rebuild_recording
         path = rebuild_recording(Path(args.rerun_only), camera=args.camera_frames)
         print(f"wrote {path} (from signals.parquet, no simulation)")
         return 0
@@ -169,8 +169,8 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_list(args) -> int:
-    from .params import read_toml
-    from .paths import RIGS_DIR, SCENARIOS_DIR
+    from elisa_twin.model.params import read_toml
+    from elisa_twin.model.paths import RIGS_DIR, SCENARIOS_DIR
     for title, folder in (("scenarios", SCENARIOS_DIR), ("rigs", RIGS_DIR)):
         print(f"{title}:")
         for path in sorted(folder.glob("*.toml")):
@@ -182,9 +182,9 @@ def _cmd_list(args) -> int:
 
 def check_file(path: str) -> str:
     """Validate one rig or scenario file; returns its kind or raises UserError."""
-    from .params import load_rig, read_toml
-    from .run import build_twin, resolve_inputs
-    from .paths import SCENARIOS_DIR, shipped_names
+    from elisa_twin.model.params import load_rig, read_toml
+    from elisa_twin.io.run import build_twin, resolve_inputs
+    from elisa_twin.model.paths import SCENARIOS_DIR, shipped_names
     doc = read_toml(Path(path))
     scenario_keys = {"descent", "force_command", "faults", "surface", "initial", "aircraft_model", "brake_command"}
     variant_of_scenario = isinstance(doc.get("base"), str) and doc["base"] in shipped_names(SCENARIOS_DIR)
@@ -193,7 +193,7 @@ def check_file(path: str) -> str:
         build_twin(inputs)                          # rates, stability checks and the model build
         return "scenario"
     rig = load_rig(path)
-    from .mujoco_rig import build_model
+    from elisa_twin.model.mujoco_rig import build_model
     try:
         build_model(rig)
     except ValueError as exc:                       # MuJoCo's compiler refuses it (a mass below mjMINVAL)
@@ -215,7 +215,7 @@ def _cmd_check(args) -> int:
 
 def _duration(text: str | float | None) -> float | None:
     """--duration: seconds as a bare number ("5") or with a unit ("5 s", "500 ms"); None: the scenario's."""
-    from .units import to_si
+    from elisa_twin.model.units import to_si
     if text is None:
         return None
     try:
@@ -233,7 +233,7 @@ def _duration(text: str | float | None) -> float | None:
 
 
 def _cmd_bench(args) -> int:
-    from .bench import benchmark, sweep_scaling
+    from elisa_twin.cli.bench import benchmark, sweep_scaling
     if args.repeat < 1:
         raise UserError("must be >= 1", file="--repeat")
     if args.cases < 2:
@@ -251,7 +251,7 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_diff(args) -> int:
-    from .params import diff_rigs, load_rig
+    from elisa_twin.model.params import diff_rigs, load_rig
     rows = diff_rigs(load_rig(args.rig_a), load_rig(args.rig_b))
     if not rows:
         print(f"{args.rig_a} and {args.rig_b} have identical parameters")
@@ -266,7 +266,7 @@ def _cmd_diff(args) -> int:
 def _cmd_sweep(args) -> int:
     import matplotlib
     matplotlib.use("Agg")                      # sweep.png: no display needed
-    from .sweep import sweep
+    from elisa_twin.analysis.sweep import sweep
     out = Path(args.out) if args.out else Path("runs") / Path(args.sweep).stem
     try:
         with sigterm_unwinds():
@@ -290,7 +290,7 @@ def _cmd_sweep(args) -> int:
 def _cmd_calibrate(args) -> int:
     import matplotlib
     matplotlib.use("Agg")
-    from .calibration import calibrate
+    from elisa_twin.calibration import calibrate
     out = Path(args.out) if args.out else Path("runs") / f"calibrate-{Path(args.spec).stem}"
     try:
         with sigterm_unwinds():
@@ -314,7 +314,7 @@ def _cmd_calibrate(args) -> int:
 
 
 def _cmd_compare(args) -> int:
-    from .compare import compare_runs, format_report
+    from elisa_twin.analysis.compare import compare_runs, format_report
     report = compare_runs(args.run_a, args.run_b, args.tolerances, Path(args.out) if args.out else None)
     print(format_report(report))
     return 0 if report["ok"] else 1
@@ -323,7 +323,7 @@ def _cmd_compare(args) -> int:
 def _cmd_plot(args) -> int:
     import matplotlib
     matplotlib.use("Agg")                      # to a file: no display needed
-    from .api import Run
+    from elisa_twin.api import Run
     run = Run.load(args.run_dir)
     names = [n.strip() for n in args.signals.split(",") if n.strip()] if args.signals else None
     out = Path(args.out) if args.out else Path(args.run_dir) / "signals.png"
@@ -349,12 +349,12 @@ def _cmd_plot(args) -> int:
 def _cmd_runway(args) -> int:
     if not args.rest or args.rest[0] != "iri":
         raise UserError("usage: elisa-twin runway iri PROFILE.csv [--json] [--segment M] [--plot FILE.png]")
-    from .command.roughness import main_iri
+    from elisa_twin.command.roughness import main_iri
     return main_iri(args.rest[1:])
 
 
 def _cmd_reproduce(args) -> int:
-    from .analysis.reproduce import main_reproduce
+    from elisa_twin.analysis.reproduce import main_reproduce
     return main_reproduce(args)
 
 
@@ -374,12 +374,12 @@ def _fraction_or_none_text(value: float | None) -> str:
 
 
 def _amplitudes_help() -> str:
-    from .analysis.closed_loop import DEFAULT_AMPLITUDES
+    from elisa_twin.analysis.closed_loop import DEFAULT_AMPLITUDES
     return f"comma list, N or with a unit (default {_comma_list(a / 1e3 for a in DEFAULT_AMPLITUDES)}kN)"
 
 
 def _refine_help() -> str:
-    from .analysis.closed_loop import REFINE_ROUNDS
+    from elisa_twin.analysis.closed_loop import REFINE_ROUNDS
     return f"rounds sharpening each amplitude's peak and -3 dB crossing (default {REFINE_ROUNDS}, 0 with --quick)"
 
 
@@ -407,7 +407,7 @@ def _rig_options(**own_defaults) -> tuple[Option, ...]:
 # ---- the commands ----------------------------------------------------------------------------------------
 
 COMMANDS: tuple[Command, ...] = (
-    Command(("run",), "run a scenario and write its outputs", _cmd_run, api=("elisa_twin.run:run_scenario",), options=(
+    Command(("run",), "run a scenario and write its outputs", _cmd_run, api=("elisa_twin.io.run:run_scenario",), options=(
         Option("scenario", nargs="?", help="shipped scenario name, a scenario .toml, or a run's params.resolved.toml"),
         Option("--out", help="output folder (default runs/<scenario>)"),
         Option("--set", action="append", metavar="KEY=VALUE",
@@ -445,7 +445,7 @@ COMMANDS: tuple[Command, ...] = (
         Option("--out", api="out", help="output folder (default runs/calibrate-<spec>); a rerun into it resumes"),
         QUIET)),
     Command(("compare",), "compare two runs signal by signal; exit 1 when a tolerance is exceeded", _cmd_compare,
-            api=("elisa_twin.compare:compare_runs",), options=(
+            api=("elisa_twin.analysis.compare:compare_runs",), options=(
         Option("run_a", help="the reference run's folder"), Option("run_b", help="the other run's folder"),
         Option("--tolerances", api="tolerances", help="TOML file of per-signal tolerances"),
         Option("--out", api="out", help="folder for compare.json and overlay plots"))),
@@ -534,7 +534,7 @@ COMMANDS: tuple[Command, ...] = (
     Command(("snapshot",), "render a recording at one instant to a PNG, headless", _cmd_snapshot, options=(REST,)),
     # sweep_scaling's own default is 4 cases: --cases keeps the command line's 8
     Command(("bench",), "real-time factor and step-cost ratio of landing-dry-55", _cmd_bench,
-            api=("elisa_twin.bench:benchmark",), options=(
+            api=("elisa_twin.cli.bench:benchmark",), options=(
         Option("--duration", api="duration", help="simulated time of the timed run (default: the whole scenario)"),
         Option("--repeat", type=int, api="repeat", help="repeat each timed run, keep the fastest"),
         Option("--sweep", action="store_true", help="sweep scaling: the same cases with 1 and 2 workers"),

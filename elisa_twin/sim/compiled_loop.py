@@ -41,8 +41,8 @@ from llvmlite import ir
 from numba import carray, njit, types
 from numba.extending import intrinsic
 
-from . import kernels as K
-from . import plant as P
+from elisa_twin.sim import kernels as K
+from elisa_twin.sim import plant as P
 
 # ---- io: scalars shared between the Python tick and the compiled steps (float64 slots) -------------
 (IO_MOTOR,          # drum motor torque [N m] (set by the tick)

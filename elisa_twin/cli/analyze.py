@@ -1,8 +1,8 @@
-"""The handlers of `elisa-twin analyze NAME` (declared in elisa_twin/commands.py) and their argument helpers.
+"""The handlers of `elisa-twin analyze NAME` (declared in elisa_twin/cli/registry.py) and their argument helpers.
 
 Forces accept plain newtons or units (`30kN`, `"30 kN"`); `--amplitudes` is a comma list whose
 unit, if any, may be given once at the end (`5,10,20kN`). Bad input is one line `error: ...` and
-exit code 2 (a `UserError`, printed by `elisa_twin.cli`). Figures go to files: each handler runs
+exit code 2 (a `UserError`, printed by `elisa_twin.cli.main`). Figures go to files: each handler runs
 with matplotlib's Agg backend.
 """
 
@@ -14,12 +14,12 @@ import re
 import sys
 from pathlib import Path
 
-from ..errors import UserError
-from ..paths import check_writable
+from elisa_twin.errors import UserError
+from elisa_twin.model.paths import check_writable
 
 
 def _force(text: str, key: str) -> float:
-    from ..units import to_si
+    from elisa_twin.model.units import to_si
     s = str(text).strip()
     m = re.fullmatch(r"([-+]?[0-9.]+(?:[eE][-+]?[0-9]+)?)\s*([A-Za-z]*)", s)
     try:
@@ -104,8 +104,8 @@ def _fmt(v, unit: str) -> str:
 
 def _rig(a):
     """The rig of an analysis: --rig with its --set KEY=VALUE overrides."""
-    from ..params import load_rig
-    from ..inputs import parse_set
+    from elisa_twin.model.params import load_rig
+    from elisa_twin.io.inputs import parse_set
     sets = parse_set(a.set or [])
     if getattr(a, "fixture", "free") != "free":
         sets["platform.fixture"] = a.fixture
@@ -125,8 +125,8 @@ def _headless(handler):
 @_headless
 def margins_command(a) -> int:
     """`elisa-twin analyze margins`: open-loop force-loop response and margins (Fig. 10); api.margins."""
-    from .. import api
-    from ..inputs import parse_set
+    from elisa_twin import api
+    from elisa_twin.io.inputs import parse_set
     check_writable(a.out)
     force = None if a.force is None else _force(a.force, "--force")
     doc = api.margins(a.rig, set=parse_set(a.set or []), force=force, fixture=a.fixture, amplitude=a.amplitude,
@@ -146,8 +146,8 @@ def margins_command(a) -> int:
 @_headless
 def closed_loop_command(a) -> int:
     """`elisa-twin analyze closed-loop`: closed-loop sine tests vs amplitude (Fig. 11); api.closed_loop."""
-    from .. import api
-    from ..inputs import parse_set
+    from elisa_twin import api
+    from elisa_twin.io.inputs import parse_set
     check_writable(a.out)
     amps = None if a.amplitudes is None else parse_amplitudes(a.amplitudes)
     mean = None if a.mean is None else _force(a.mean, "--mean")
@@ -167,7 +167,7 @@ def closed_loop_command(a) -> int:
 @_headless
 def loop_design_command(a) -> int:
     """`elisa-twin analyze loop-design`: eq. (1) gain search on the measured plant."""
-    from .loop_design import analyze_loop_design
+    from elisa_twin.analysis.loop_design import analyze_loop_design
     check_writable(a.out)
     force = _force(a.force, "--force")
     try:
@@ -200,7 +200,7 @@ def loop_design_command(a) -> int:
 @_headless
 def capability_command(a) -> int:
     """`elisa-twin analyze capability`: capability envelope vs runway demand (Fig. 12-13)."""
-    from .capability import analyze_capability
+    from elisa_twin.analysis.capability import analyze_capability
     check_writable(a.out)
     cl = _read_document(a.closed_loop, "closed_loop.json", ("amplitudes", "cases"))
     sat = _fraction_or_none(a.saturation_limit, "--saturation-limit")
@@ -210,7 +210,7 @@ def capability_command(a) -> int:
         raise UserError("must be a positive factor", key="--mass-factor")
     aircraft = None
     if a.mass_factor != 1.0:
-        from ..command.aircraft import load_aircraft, with_mass_factor
+        from elisa_twin.command.aircraft import load_aircraft, with_mass_factor
         aircraft = with_mass_factor(load_aircraft(), a.mass_factor)
     doc = analyze_capability(cl, Path(a.out), speed=a.speed, demand=a.demand, aircraft=aircraft,
                              saturation_limit=sat, progress=lambda m: print(m, file=sys.stderr, flush=True))
@@ -230,7 +230,7 @@ def capability_command(a) -> int:
 @_headless
 def envelope_runs_command(a) -> int:
     """`elisa-twin analyze envelope-runs`: the capability envelope checked in the time domain."""
-    from .envelope_runs import MIN_FORCE, verdict, analyze_envelope_runs
+    from elisa_twin.analysis.envelope_runs import MIN_FORCE, verdict, analyze_envelope_runs
     check_writable(a.out)
     cap = _read_document(a.capability, "capability.json", ("frequency_hz", "x0_max_m", "x0_m", "min_pitch_m", "speed_mps"))
     points = None
@@ -259,9 +259,9 @@ def envelope_runs_command(a) -> int:
 def gear_response_command(a) -> int:
     """`elisa-twin analyze gear-response`: the leg's resonance and the aircraft model's demand (Fig. 12)."""
     import json
-    from ..command.aircraft import load_aircraft
-    from ..command.gear_response import write_gear_response
-    from ..params import load_rig
+    from elisa_twin.command.aircraft import load_aircraft
+    from elisa_twin.command.gear_response import write_gear_response
+    from elisa_twin.model.params import load_rig
     paths = write_gear_response(Path(a.out), aircraft=load_aircraft(a.aircraft), rig=load_rig(a.rig))
     result = json.loads(Path(paths["json"]).read_text()) if isinstance(paths, dict) and "json" in paths else {}
     print(f"wrote {a.out}/ (gear_response.json, .csv, .png)"
@@ -273,7 +273,7 @@ def gear_response_command(a) -> int:
 def tracking_command(a) -> int:
     """`elisa-twin analyze tracking`: load-cell / command gain and lag in a drum-speed window (R6)."""
     import json
-    from .tracking import force_tracking_gain
+    from elisa_twin.analysis.tracking import force_tracking_gain
 
     def pair(text, key):
         try:
@@ -286,7 +286,7 @@ def tracking_command(a) -> int:
 
     lo, hi = pair(a.speeds, "--speeds")
     band = pair(a.band, "--band")
-    from ..outputs import read_signals
+    from elisa_twin.io.outputs import read_signals
     signals = read_signals(Path(a.run_dir))
     try:
         g = force_tracking_gain(signals, lo, hi, band, measured=a.measured)

@@ -57,8 +57,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .errors import UserError
-from .params import read_toml
+from elisa_twin.errors import UserError
+from elisa_twin.model.params import read_toml
 
 RESERVED = {"scenario", "duration", "rerun", "grid", "zip", "random", "plot"}
 NON_DETERMINISTIC = {"wall_time_s", "realtime_factor"}
@@ -174,7 +174,7 @@ def case_id(index: int, sets: dict) -> str:
 
 def run_case(scenario: str, sets: dict, duration: float | None, out: str, rerun: bool) -> dict:
     """Run one case into `out`; returns its summary or {'error': ...}. Never raises for a bad case."""
-    from .run import run_scenario
+    from elisa_twin.io.run import run_scenario
     try:
         summary = run_scenario(scenario, Path(out), sets=sets, duration=duration, rerun=rerun, progress=False,
                                extra_summary={"sweep_case": sets})
@@ -312,9 +312,9 @@ def _check_workers(workers) -> None:
 
 def _si_value(key: str, value):
     """A swept value as an SI float for the table and the plot (units from the schema), else as text."""
-    from .params import Rig, unit_of
-    from .scenario import Scenario
-    from .units import to_si
+    from elisa_twin.model.params import Rig, unit_of
+    from elisa_twin.model.scenario import Scenario
+    from elisa_twin.model.units import to_si
     unit = unit_of(Scenario, key[len("scenario."):]) if key.startswith("scenario.") else unit_of(Rig, key)
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return float(value)
@@ -336,11 +336,11 @@ def sweep(path: str | Path, out: Path, workers: int | None = None, cluster: str 
     rerun = bool(doc.get("rerun", False))
     cases = expand_cases(doc)
     # validate every case before starting any (bad keys fail fast, nothing written)
-    from .inputs import resolve_inputs
+    from elisa_twin.io.inputs import resolve_inputs
     for sets in cases:
         resolve_inputs(scenario, sets)
 
-    from .paths import check_writable
+    from elisa_twin.model.paths import check_writable
     check_writable(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "cases").mkdir(exist_ok=True)
@@ -392,7 +392,7 @@ def _sweep_scenario(doc: dict) -> tuple[str, float | None]:
         scenario = str(candidate) if candidate.is_file() else scenario
     if "duration" not in doc:
         return scenario, None
-    from .units import to_si
+    from elisa_twin.model.units import to_si
     try:
         duration = to_si(doc["duration"], "s")
     except ValueError as exc:

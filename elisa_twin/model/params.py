@@ -22,10 +22,10 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ValidationError, model_validator
 
-from .errors import UserError
-from .paths import RIGS_DIR, read_text, resolve_data_file
-from .protections import ProtectionsConfig, check_rig as check_protections
-from .schema import Model, Q, field_unit, first_error
+from elisa_twin.errors import UserError
+from elisa_twin.model.paths import RIGS_DIR, read_text, resolve_data_file
+from elisa_twin.control.protections import ProtectionsConfig, check_rig as check_protections
+from elisa_twin.model.schema import Model, Q, field_unit, first_error
 
 
 class Simulation(Model):

@@ -33,8 +33,8 @@ import time
 
 import mujoco
 
-from .loop import Twin
-from .run import resolve_inputs, simulate
+from elisa_twin.sim.loop import Twin
+from elisa_twin.io.run import resolve_inputs, simulate
 
 #: the timed variants: name -> (rig overrides, inner loop)
 VARIANTS = {
@@ -120,7 +120,7 @@ def sweep_scaling(scenario: str = "landing-dry-55", cases: int = 4, duration: fl
 
     import tomli_w
 
-    from .sweep import sweep
+    from elisa_twin.analysis.sweep import sweep
     if cases < 2:
         raise ValueError("cases must be >= 2")
     spec = {"scenario": scenario, "zip": {"platform.guide_friction": [f"{150 + i} N" for i in range(cases)]}}

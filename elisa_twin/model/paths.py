@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .errors import UserError
+from elisa_twin.errors import UserError
 
-PACKAGE_DIR = Path(__file__).resolve().parent
+PACKAGE_DIR = Path(__file__).resolve().parents[1]     # elisa_twin/
 DATA_DIR = PACKAGE_DIR / "data"
 RIGS_DIR = DATA_DIR / "rigs"
 SCENARIOS_DIR = DATA_DIR / "scenarios"

@@ -1,4 +1,4 @@
-"""`elisa-twin`: the command line, its parser generated from the commands' registry (commands.py).
+"""`elisa-twin`: the command line, its parser generated from the commands' registry (`registry.py`).
 
 `elisa-twin --help` lists the commands, `elisa-twin COMMAND --help` and `elisa-twin analyze NAME --help`
 their options and defaults. Bad input is reported as one line `error: <file>: key '<key>': <reason>` with
@@ -12,8 +12,8 @@ import argparse
 import sys
 import warnings
 
-from .commands import COMMANDS, Command, Terminated, argument_keywords
-from .errors import ArgumentParser, UserError
+from elisa_twin.cli.registry import COMMANDS, Command, Terminated, argument_keywords
+from elisa_twin.errors import ArgumentParser, UserError
 
 
 class CommandParser(ArgumentParser):
@@ -57,7 +57,7 @@ def _prints_help(parser: argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """The `elisa-twin` parser: a subcommand per entry of COMMANDS, a group's commands nested in it."""
-    from . import __version__
+    from elisa_twin import __version__
     root = ArgumentParser(prog="elisa-twin", description="Digital twin of the E-LISA landing-gear iron bird")
     root.add_argument("--version", action="version", version=f"elisa-twin {__version__}")
     groups = {(): root.add_subparsers(dest="command", required=True, parser_class=CommandParser)}

@@ -5,11 +5,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .errors import UserError
-from .inputs import Inputs, parse_set, resolve_inputs   # noqa: F401 - the run API's names
-from .loop import RunResult, Twin
-from .paths import check_writable
-from .outputs import machine_info, package_versions, summarize, write_run
+from elisa_twin.errors import UserError
+from elisa_twin.io.inputs import Inputs, parse_set, resolve_inputs   # noqa: F401 - the run API's names
+from elisa_twin.sim.loop import RunResult, Twin
+from elisa_twin.model.paths import check_writable
+from elisa_twin.io.outputs import machine_info, package_versions, summarize, write_run
 
 
 #: recorded rows a run may hold in memory (every signal, 8 bytes each): 2.8 h at 1 kHz
@@ -41,7 +41,7 @@ def simulate(inputs: Inputs, duration: float | None = None, progress: bool = Tru
     twin = build_twin(inputs, inner_loop)
     stream = None
     if live:
-        from .recording import LiveStream
+        from elisa_twin.io.recording import LiveStream
         stream = LiveStream(twin, live.get("connect"), bool(live.get("spawn")),
                             f"{inputs.scenario.name}-{inputs.sha256[:12]}")
     warned: list[str] = []
@@ -85,7 +85,7 @@ def run_scenario(scenario_ref, out: Path, sets=None, duration=None, rerun=True, 
                  extra_summary: dict | None = None, camera: bool = False, live: dict | None = None,
                  inner_loop: str = "auto") -> dict:
     inputs = resolve_inputs(scenario_ref, sets)
-    from .outputs import prepare_out_dir
+    from elisa_twin.io.outputs import prepare_out_dir
     if Path.cwd().resolve().is_relative_to(Path(out).resolve()):
         raise UserError("is the working folder or holds it: choose another --out", file=str(out))
     prepare_out_dir(Path(out))          # refuse a bad --out before spending time simulating

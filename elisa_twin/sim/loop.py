@@ -48,23 +48,23 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from . import plant as P
-from .actuation import make_brake, make_load_actuator
-from .control.antiskid import Antiskid
-from .drum_drive import DrumDrive
-from .errors import UserError
-from .kernels import kernel_of
-from .measurements import Measurements
-from .mujoco_rig import MOVING_BODIES, RigAdapter, build_model
-from .params import BENCH_FIXTURES, Rig
-from .scenario import Scenario
-from . import signals as SIG
-from .command.generator import SIGNALS as GENERATOR_SIGNALS
-from .protections import Protections
-from .sequencer import DONE, PHASE_NAMES, PHASES, Sequencer
-from .test_article.shock_absorber import ShockAbsorberParams
-from .test_article.surfaces import surface as surface_by_name
-from .test_article.tire import TireParams
+from elisa_twin.sim import plant as P
+from elisa_twin.actuation import make_brake, make_load_actuator
+from elisa_twin.control.antiskid import Antiskid
+from elisa_twin.control.drum_drive import DrumDrive
+from elisa_twin.errors import UserError
+from elisa_twin.sim.kernels import kernel_of
+from elisa_twin.sim.measurements import Measurements
+from elisa_twin.model.mujoco_rig import MOVING_BODIES, RigAdapter, build_model
+from elisa_twin.model.params import BENCH_FIXTURES, Rig
+from elisa_twin.model.scenario import Scenario
+from elisa_twin.sim import signals as SIG
+from elisa_twin.command.generator import SIGNALS as GENERATOR_SIGNALS
+from elisa_twin.control.protections import Protections
+from elisa_twin.control.sequencer import DONE, PHASE_NAMES, PHASES, Sequencer
+from elisa_twin.test_article.shock_absorber import ShockAbsorberParams
+from elisa_twin.test_article.surfaces import surface as surface_by_name
+from elisa_twin.test_article.tire import TireParams
 
 #: the loop's columns (signals.py: the loop's own, the plant kernel's outputs, the joints): name -> SI unit
 SIGNALS: dict[str, str] = SIG.of(SIG.LOOP, SIG.PLANT, SIG.JOINTS)
@@ -204,7 +204,7 @@ class Twin:
             offset = rig.platform.mass * rig.simulation.gravity
         self.sequencer = Sequencer(scenario, self.drum_radius, self.generator, offset, protections=rig.protections)
         self.protections = Protections.for_rig(rig, self.hla)     # protections.py; None: the rig has none
-        from .faults import FaultSet, check_models
+        from elisa_twin.sim.faults import FaultSet, check_models
         check_models(scenario.faults, rig.hla.model, rig.brake.model)
         self.faults = FaultSet(scenario.faults)
         self.sequencer.period = rig.simulation.controller_period
@@ -234,9 +234,9 @@ class Twin:
         am = scenario.aircraft_model
         if am is None:
             return None
-        from .command.aircraft import load_aircraft
-        from .command.generator import ForceCommandGenerator
-        from .command.runway import load_runway, runway_from_config
+        from elisa_twin.command.aircraft import load_aircraft
+        from elisa_twin.command.generator import ForceCommandGenerator
+        from elisa_twin.command.runway import load_runway, runway_from_config
         runway = load_runway(am.runway) if am.runway else runway_from_config(
             am.runway_elements, source="scenario.aircraft_model.runway_elements")
         aircraft = load_aircraft(am.aircraft)
@@ -268,7 +268,7 @@ class Twin:
         rig, g = self.rig, self.rig.simulation.gravity
         if rig.platform.fixture in BENCH_FIXTURES:
             return self._fixture_positions(force)
-        from .test_article.shock_absorber import stroke_at_static_load
+        from elisa_twin.test_article.shock_absorber import stroke_at_static_load
         strut = force + (rig.hla.rod_mass + rig.platform.mass + rig.leg.mass) * g
         tire = strut + (rig.shock_absorber.axle_mass + rig.wheel.mass) * g
         if tire <= 0:
@@ -363,7 +363,7 @@ class Twin:
     def _compiled_arrays(self, s: _Session) -> None:
         """The compiled loop's arrays for the run of session s and their table (compiled_loop.ARRAYS; s
         keeps them alive for the run)."""
-        from . import compiled_loop as C
+        from elisa_twin.sim import compiled_loop as C
         m, d, a = self.model, self.data, self.adapter
         ints = np.zeros(C.IN_N, dtype=np.int64)
         ints[C.IN_N_STEPS], ints[C.IN_N_CTRL], ints[C.IN_N_REC], ints[C.IN_N_POSE] = s.n_steps, self.n_ctrl, self.n_rec, self.n_pose
@@ -388,7 +388,7 @@ class Twin:
         """Base steps s.k .. k_last in compiled_loop.run_block, s.k a controller tick; Python only for the
         tick (the same calls as the Python loop's, in its order). Leaves the session where the Python loop
         would (the next step's mj_step1 not begun), so the two can take turns on one run."""
-        from . import compiled_loop as C
+        from elisa_twin.sim import compiled_loop as C
         if s.table is None:
             self._compiled_arrays(s)
         dt, io, counters, rows, meas, out = self.dt, s.io, s.counters, s.rows, s.meas, s.out
@@ -519,7 +519,7 @@ class Twin:
         """The Python inner loop (the module docstring's steps 1-7) over base steps s.k .. k_last (and no
         further than the run's last, n_steps), recording as it goes; stops early when the scenario ends
         at `done`. The blocks' steps and the record are the compiled loop's functions."""
-        from .compiled_loop import record_pose, record_row
+        from elisa_twin.sim.compiled_loop import record_pose, record_row
         m, d, a, dt = self.model, self.data, self.adapter, self.dt
         n_ctrl, n_rec, n_pose = self.n_ctrl, self.n_rec, self.n_pose
         qpos, qvel, ctrl = d.qpos, d.qvel, d.ctrl

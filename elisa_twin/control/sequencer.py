@@ -32,8 +32,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .command.schedule import Schedule
-from .scenario import Scenario
+from elisa_twin.command.schedule import Schedule
+from elisa_twin.model.scenario import Scenario
 
 PHASES = ("spin_up", "descent", "touchdown", "loading", "braking", "standstill", "ascent", "done")
 SPIN_UP, DESCENT, TOUCHDOWN, LOADING, BRAKING, STANDSTILL, ASCENT, DONE = range(len(PHASES))

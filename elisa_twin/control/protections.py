@@ -47,7 +47,7 @@ import math
 
 from pydantic import model_validator
 
-from .schema import Model, Q
+from elisa_twin.model.schema import Model, Q
 
 MONITORS = ("force_limit", "overtravel", "load_cell_plausibility", "drum_overspeed", "supply_pressure")
 #: unit of each monitor's value

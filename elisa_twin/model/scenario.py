@@ -12,14 +12,14 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import Field, model_validator
 
-from .errors import UserError
+from elisa_twin.errors import UserError
 from pydantic import ValidationError
 
-from .params import set_dotted, variant_document
-from .faults import Fault
-from .schema import first_error
-from .paths import SCENARIOS_DIR, resolve_data_file
-from .schema import Model, Q
+from elisa_twin.model.params import set_dotted, variant_document
+from elisa_twin.sim.faults import Fault
+from elisa_twin.model.schema import first_error
+from elisa_twin.model.paths import SCENARIOS_DIR, resolve_data_file
+from elisa_twin.model.schema import Model, Q
 
 #: events a schedule term can be anchored to, in the order the sequencer raises them
 EVENTS = ("start", "descent", "touchdown", "loaded", "braking", "standstill", "ascent")
@@ -127,7 +127,7 @@ class Scenario(Model):
 
     @model_validator(mode="after")
     def _consistent(self):
-        from .test_article.surfaces import SURFACES
+        from elisa_twin.test_article.surfaces import SURFACES
         if self.surface not in SURFACES:
             raise ValueError(f"unknown surface '{self.surface}' (known: {', '.join(sorted(SURFACES))})")
         if self.braking is not None and self.standstill is None:
@@ -142,7 +142,7 @@ class Scenario(Model):
             raise ValueError("aircraft_model: give runway or runway_elements, not both")
         if self.descent.release_depth <= 0:
             raise ValueError("descent.release_depth must be positive")
-        from .command.schedule import Schedule
+        from elisa_twin.command.schedule import Schedule
         Schedule(self.force_command, "N", "force_command")        # a value in another unit: refused here
         Schedule(self.brake_command, "N*m", "brake_command")
         return self

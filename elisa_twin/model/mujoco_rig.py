@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from .params import Rig
-from .paths import mjcf_dir
+from elisa_twin.model.params import Rig
+from elisa_twin.model.paths import mjcf_dir
 
 GEOM = mujoco.mjtGeom
 DISK_SPACING = 0.04          # m, axial gap between inertia disks on the flywheel shaft (visual only)

@@ -30,9 +30,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .test_article.shock_absorber import SA_FRICTION_VELOCITY, friction_damping, shock_absorber_force
-from .test_article.tire import (TIRE_OMEGA_REF, TIRE_TRANSIENT, TIRE_U_ROLL, rolling_resistance_torque,
-                                 tire_forces, transient_tire_forces)
+from elisa_twin.test_article.shock_absorber import SA_FRICTION_VELOCITY, friction_damping, shock_absorber_force
+from elisa_twin.test_article.tire import (
+    TIRE_OMEGA_REF,
+    TIRE_TRANSIENT,
+    TIRE_U_ROLL,
+    rolling_resistance_torque,
+    tire_forces,
+    transient_tire_forces,
+)
 
 # slots of the joint index arrays (order of mujoco_rig.JOINTS)
 J_CYL, J_ROD, J_PLATFORM, J_LEG, J_STROKE, J_WHEEL, J_DRUM = range(7)

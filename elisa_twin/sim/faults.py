@@ -51,7 +51,7 @@ from typing import Literal
 import numpy as np
 from pydantic import model_validator
 
-from .schema import Model, Q
+from elisa_twin.model.schema import Model, Q
 
 KINDS = ("load_cell_bias", "load_cell_drift", "load_cell_stuck", "load_cell_noise", "load_cell_dropout",
          "lvdt_stuck", "valve_null_bias", "valve_coil_open", "valve_spool_jam", "supply_loss",
@@ -95,7 +95,7 @@ EBRAKE_KINDS = {"ema_unpowered", "ema_jammed", "ema_phase_open"}
 
 def check_models(faults: list[Fault], hla_model: str, brake_model: str) -> None:
     """Refuse a fault that the chosen HLA or brake model cannot have."""
-    from .errors import UserError
+    from elisa_twin.errors import UserError
     for i, f in enumerate(faults):
         if f.kind in HLA_KINDS and hla_model != "electrohydraulic":
             raise UserError(f"{f.kind} needs hla.model = electrohydraulic (is {hla_model})", key=f"scenario.faults.{i}.kind")

@@ -20,9 +20,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import tomli_w
 
-from .errors import UserError
-from .loop import RunResult
-from .sequencer import BRAKING, LOADING, PHASE_NAMES, STANDSTILL, TOUCHDOWN
+from elisa_twin.errors import UserError
+from elisa_twin.sim.loop import RunResult
+from elisa_twin.control.sequencer import BRAKING, LOADING, PHASE_NAMES, STANDSTILL, TOUCHDOWN
 
 PACKAGES = ("elisa-twin", "mujoco", "numpy", "numba", "scipy", "rerun-sdk", "pint", "pydantic", "pyarrow")
 
@@ -235,7 +235,7 @@ def write_run(out: Path, result: RunResult, summary: dict, resolved: dict, model
         if rerun and recording is not None:
             shutil.copy2(recording, tmp / "recording.rrd")
         elif rerun and model is not None:
-            from .recording import write_run_recording
+            from elisa_twin.io.recording import write_run_recording
             write_run_recording(tmp / "recording.rrd", model, result.signals, result.units, result.pose_times,
                                 result.poses, recording_id, camera=camera)
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=False) + "\n")

@@ -156,7 +156,7 @@ def groups(names) -> dict[str, str]:
 def markdown() -> str:
     """docs/signals.md: every signal with its unit, group, block, rate and meaning."""
     lines = ["# Recorded signals", "",
-             "Generated from `elisa_twin/signals.py` (`python -m elisa_twin.signals > docs/signals.md`); the record's",
+             "Generated from `elisa_twin/sim/signals.py` (`python -m elisa_twin.sim.signals > docs/signals.md`); the record's",
              "columns in this order, less the blocks a rig does not have. Rate *tick*: set at the controller tick and",
              "held until the next; *step*: every recorded base step. In a recording: `/signals/<group>/<name>`.", "",
              "| signal | unit | group | block | rate | meaning |", "|---|---|---|---|---|---|"]

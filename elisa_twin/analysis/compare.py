@@ -48,8 +48,8 @@ import numpy as np
 import pyarrow.parquet as pq
 from scipy.ndimage import binary_dilation, maximum_filter1d, minimum_filter1d
 
-from .errors import UserError
-from .params import read_toml
+from elisa_twin.errors import UserError
+from elisa_twin.model.params import read_toml
 
 #: summary keys that say how or where a run was computed, not what it computed: never compared
 TIMING_KEYS = {"wall_time_s", "realtime_factor", "inner_loop", "versions", "machine"}

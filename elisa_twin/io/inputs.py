@@ -7,10 +7,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .errors import UserError
-from .params import Rig, load_rig, params_sha256, read_toml, resolved_document, validate
-from .paths import SCENARIOS_DIR, resolve_data_file
-from .scenario import Scenario, load_scenario
+from elisa_twin.errors import UserError
+from elisa_twin.model.params import Rig, load_rig, params_sha256, read_toml, resolved_document, validate
+from elisa_twin.model.paths import SCENARIOS_DIR, resolve_data_file
+from elisa_twin.model.scenario import Scenario, load_scenario
 
 
 def parse_set(items: list[str]) -> dict[str, Any]:
@@ -59,7 +59,7 @@ def resolve_inputs(scenario_ref: str | Path, sets: dict[str, Any] | None = None)
     if isinstance(doc.get("scenario"), dict) and isinstance(doc.get("rig"), dict):
         # a run's params.resolved.toml: the rig is embedded, repeat it exactly
         sc_doc, rig_doc = doc["scenario"], doc["rig"]
-        from .params import set_dotted
+        from elisa_twin.model.params import set_dotted
         for key, value in scenario_sets.items():
             set_dotted(sc_doc, key, value, source="--set")
         for key, value in rig_sets.items():
