@@ -78,84 +78,98 @@ def calibrated_rig_text(spec, best: dict, info: dict, out: Path) -> str:
 
 
 def plot_calibration(ev, spec, out: Path, screening: dict | None, front: list[dict] | None) -> list[str]:
+    """The calibration's figures in ``out``: the cost and the parameters per evaluation, the Morris
+    screening's effects, the Pareto set per pair of targets (each where its data exists); their names."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     written = []
     if ev.records:
-        cost = np.array([ev.cost(r) for r in ev.records])
-        fig, ax = plt.subplots(figsize=(7, 3.5))
-        ax.semilogy(cost, ".", ms=4, label="evaluation")
-        ax.semilogy(np.minimum.accumulate(cost), "-", label="best so far")
-        ax.set_xlabel("evaluation")
-        ax.set_ylabel("cost 0.5 sum r^2")
-        ax.set_title(f"calibrate {spec.path.name}: {spec.method.name}")
-        ax.legend()
-        fig.tight_layout()
-        fig.savefig(out / "objectives.png", dpi=110)
-        plt.close(fig)
-        n = len(spec.parameters)
-        fig, axes = plt.subplots(n, 1, figsize=(7, 1.8 * n + 0.6), sharex=True, squeeze=False)
-        for ax, p in zip(axes[:, 0], spec.parameters):
-            ax.plot([r["x"][p.key] for r in ev.records], ".-", ms=3, lw=0.5)
-            ax.axhline(p.lo, color="0.6", lw=0.8, ls=":")
-            ax.axhline(p.hi, color="0.6", lw=0.8, ls=":")
-            ax.set_ylabel(f"{p.key}\n[{p.unit or '-'}]", fontsize=8)
-        axes[-1, 0].set_xlabel("evaluation")
-        fig.tight_layout()
-        fig.savefig(out / "parameters.png", dpi=80)
-        plt.close(fig)
-        written += ["objectives.png", "parameters.png"]
+        written += _plot_progress(plt, ev, spec, out)
     if screening and screening.get("effects"):
-        objs = list(screening["effects"])
-        keys = [p.key for p in spec.parameters]
-        fig, ax = plt.subplots(figsize=(7, 0.5 * len(keys) * len(objs) + 1.2))
-        height = 0.8 / len(objs)
-        for j, name in enumerate(objs):
-            mu = [screening["effects"][name][k]["mu_star"] for k in keys]
-            ax.barh(np.arange(len(keys)) + j * height, mu, height=height, label=name)
-        ax.set_yticks(np.arange(len(keys)) + 0.4 - height / 2, keys, fontsize=8)
-        ax.set_xlabel("Morris mu* (elementary effect over the unit range)")
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(out / "screening.png", dpi=110)
-        plt.close(fig)
-        written.append("screening.png")
+        written.append(_plot_screening(plt, spec, out, screening["effects"]))
     if front and len(spec.targets) >= 2:
-        # every pair of targets (lower triangle); points with a failed target (rms >= FAILED_RESIDUAL / 10) left out
-        from .targets import FAILED_RESIDUAL
-        names = [t.name for t in spec.targets]
-        ok = [r for r in ev.records if r["error"] is None and max(ev.target_rms(r)) < FAILED_RESIDUAL / 10]
-        floor = 1e-2                                   # a target met exactly (one-sided: 0) is drawn at the floor
-        F_all = np.maximum(np.array([ev.target_rms(r) for r in ok]), floor)
-        F = np.maximum(np.array([ev.target_rms(r) for r in front if max(ev.target_rms(r)) < FAILED_RESIDUAL / 10]),
-                       floor)
-        m = len(names)
-        fig, axes = plt.subplots(m - 1, m - 1, figsize=(2.6 * (m - 1) + 1.0, 2.6 * (m - 1) + 0.6), squeeze=False)
-        for i in range(1, m):
-            for j in range(m - 1):
-                ax = axes[i - 1, j]
-                if j >= i:
-                    ax.axis("off")
-                    continue
-                if F_all.size:
-                    ax.loglog(F_all[:, j], F_all[:, i], ".", color="0.75", ms=3)
-                if F.size:
-                    ax.loglog(F[:, j], F[:, i], "o", color="C3", ms=3.5)
-                ax.axhline(1.0, color="0.4", lw=0.6, ls=":")
-                ax.axvline(1.0, color="0.4", lw=0.6, ls=":")
-                if i == m - 1:
-                    ax.set_xlabel(names[j], fontsize=8)
-                if j == 0:
-                    ax.set_ylabel(names[i], fontsize=8)
-                ax.tick_params(labelsize=7)
-        fig.suptitle("rms residual per target (1 = at tolerance, 0 drawn at 0.01): evaluations (grey), Pareto set (red)",
-                     fontsize=9)
-        fig.tight_layout()
-        fig.savefig(out / "pareto.png", dpi=110)
-        plt.close(fig)
-        written.append("pareto.png")
+        written.append(_plot_pareto(plt, ev, spec, out, front))
     return written
+
+
+def _plot_progress(plt, ev, spec, out: Path) -> list[str]:
+    cost = np.array([ev.cost(r) for r in ev.records])
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.semilogy(cost, ".", ms=4, label="evaluation")
+    ax.semilogy(np.minimum.accumulate(cost), "-", label="best so far")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel("cost 0.5 sum r^2")
+    ax.set_title(f"calibrate {spec.path.name}: {spec.method.name}")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "objectives.png", dpi=110)
+    plt.close(fig)
+    n = len(spec.parameters)
+    fig, axes = plt.subplots(n, 1, figsize=(7, 1.8 * n + 0.6), sharex=True, squeeze=False)
+    for ax, p in zip(axes[:, 0], spec.parameters):
+        ax.plot([r["x"][p.key] for r in ev.records], ".-", ms=3, lw=0.5)
+        ax.axhline(p.lo, color="0.6", lw=0.8, ls=":")
+        ax.axhline(p.hi, color="0.6", lw=0.8, ls=":")
+        ax.set_ylabel(f"{p.key}\n[{p.unit or '-'}]", fontsize=8)
+    axes[-1, 0].set_xlabel("evaluation")
+    fig.tight_layout()
+    fig.savefig(out / "parameters.png", dpi=80)
+    plt.close(fig)
+    return ["objectives.png", "parameters.png"]
+
+
+def _plot_screening(plt, spec, out: Path, effects: dict) -> str:
+    objs = list(effects)
+    keys = [p.key for p in spec.parameters]
+    fig, ax = plt.subplots(figsize=(7, 0.5 * len(keys) * len(objs) + 1.2))
+    height = 0.8 / len(objs)
+    for j, name in enumerate(objs):
+        mu = [effects[name][k]["mu_star"] for k in keys]
+        ax.barh(np.arange(len(keys)) + j * height, mu, height=height, label=name)
+    ax.set_yticks(np.arange(len(keys)) + 0.4 - height / 2, keys, fontsize=8)
+    ax.set_xlabel("Morris mu* (elementary effect over the unit range)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "screening.png", dpi=110)
+    plt.close(fig)
+    return "screening.png"
+
+
+def _plot_pareto(plt, ev, spec, out: Path, front: list[dict]) -> str:
+    """Every pair of targets (lower triangle); points with a failed target (rms >= FAILED_RESIDUAL / 10) left out."""
+    from .targets import FAILED_RESIDUAL
+    names = [t.name for t in spec.targets]
+    ok = [r for r in ev.records if r["error"] is None and max(ev.target_rms(r)) < FAILED_RESIDUAL / 10]
+    floor = 1e-2                                   # a target met exactly (one-sided: 0) is drawn at the floor
+    F_all = np.maximum(np.array([ev.target_rms(r) for r in ok]), floor)
+    F = np.maximum(np.array([ev.target_rms(r) for r in front if max(ev.target_rms(r)) < FAILED_RESIDUAL / 10]),
+                   floor)
+    m = len(names)
+    fig, axes = plt.subplots(m - 1, m - 1, figsize=(2.6 * (m - 1) + 1.0, 2.6 * (m - 1) + 0.6), squeeze=False)
+    for i in range(1, m):
+        for j in range(m - 1):
+            ax = axes[i - 1, j]
+            if j >= i:
+                ax.axis("off")
+                continue
+            if F_all.size:
+                ax.loglog(F_all[:, j], F_all[:, i], ".", color="0.75", ms=3)
+            if F.size:
+                ax.loglog(F[:, j], F[:, i], "o", color="C3", ms=3.5)
+            ax.axhline(1.0, color="0.4", lw=0.6, ls=":")
+            ax.axvline(1.0, color="0.4", lw=0.6, ls=":")
+            if i == m - 1:
+                ax.set_xlabel(names[j], fontsize=8)
+            if j == 0:
+                ax.set_ylabel(names[i], fontsize=8)
+            ax.tick_params(labelsize=7)
+    fig.suptitle("rms residual per target (1 = at tolerance, 0 drawn at 0.01): evaluations (grey), Pareto set (red)",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out / "pareto.png", dpi=110)
+    plt.close(fig)
+    return "pareto.png"
 
 
 def write_outputs(ev, spec, out: Path, info: dict, screening: dict | None, front: list[dict] | None) -> None:

@@ -304,6 +304,8 @@ def read_timeseries_csv(path: Path, spec_file: str, key: str) -> np.ndarray:
 
 
 def load_spec(path: str | Path) -> Spec:
+    """A calibration spec file, checked: its rig, free parameters (bounds the rig's schema accepts at both
+    ends), targets with their data files, warm-start folders. Every refusal is a UserError naming the key."""
     path = Path(path)
     raw = read_toml(path)
     file = str(path)
@@ -317,34 +319,51 @@ def load_spec(path: str | Path) -> Spec:
     names = [t.name for t in doc.targets]
     if len(set(names)) != len(names):
         raise UserError("target names must be unique", file=file, key="targets")
-    params = []
-    for key, fk in doc.free.items():
-        where = f"free.{key}"
-        unit = unit_of(Rig, key)
-        if unit is None:
-            raise UserError("not a rig key with a number and a unit (see `elisa-twin diff` for the keys)",
-                            file=file, key=where)
-        lo, hi = (_quantity(v, unit, file, f"{where}.bounds") for v in fk.bounds)
-        if not lo < hi:
-            raise UserError(f"bounds must be increasing, got {lo!r}, {hi!r} {unit}", file=file, key=f"{where}.bounds")
-        if fk.scale == "log" and lo <= 0:
-            raise UserError("log scale needs bounds > 0", file=file, key=f"{where}.bounds")
-        start = _rig_value(rig, key) if fk.start is None else _quantity(fk.start, unit, file, f"{where}.start")
-        if not lo <= start <= hi:
-            raise UserError(f"start {start!r} {unit} outside the bounds [{lo!r}, {hi!r}]", file=file, key=f"{where}.start")
-        for v, what in ((lo, "lower"), (hi, "upper")):         # the schema's own range must hold at both ends
-            try:
-                load_rig(rig_ref, {key: v, **{k: v * f for k, f in fk.also.items()}})
-            except UserError as exc:
-                raise UserError(f"the {what} bound is refused by the rig schema ({exc.reason})", file=file,
-                                key=f"{where}.bounds") from None
-        for other, factor in fk.also.items():
-            if unit_of(Rig, other) != unit:
-                raise UserError(f"must be a rig key in {unit or 'dimensionless'} like {key}", file=file,
-                                key=f"{where}.also.{other}")
-            if not (math.isfinite(factor) and factor > 0):
-                raise UserError(f"the factor must be > 0, got {factor!r}", file=file, key=f"{where}.also.{other}")
-        params.append(Parameter(key, lo, hi, start, fk.scale, unit, fk.reason, fk.also))
+    params = [_free_parameter(key, fk, rig, rig_ref, file) for key, fk in doc.free.items()]
+    data = _target_data(doc, path, file)
+    for j, folder in enumerate(doc.method.warm_start):
+        if not (path.parent / folder / "evaluations.jsonl").is_file():
+            raise UserError(f"no evaluations.jsonl in {path.parent / folder}", file=file, key=f"method.warm_start.{j}")
+        if doc.method.name != "nsga2":
+            raise UserError("only nsga2 takes a warm start", file=file, key="method.warm_start")
+    spec = Spec(path, doc, rig_ref, rig, params, data)
+    spec.sha256 = fingerprint(doc, rig, data)
+    return spec
+
+
+def _free_parameter(key: str, fk, rig: Rig, rig_ref: str, file: str) -> Parameter:
+    """One `[free.<key>]` entry: a rig key with a unit, increasing bounds (> 0 on a log scale) that the rig's
+    schema accepts, a start inside them (default: the rig's value), ties to keys of the same unit."""
+    where = f"free.{key}"
+    unit = unit_of(Rig, key)
+    if unit is None:
+        raise UserError("not a rig key with a number and a unit (see `elisa-twin diff` for the keys)",
+                        file=file, key=where)
+    lo, hi = (_quantity(v, unit, file, f"{where}.bounds") for v in fk.bounds)
+    if not lo < hi:
+        raise UserError(f"bounds must be increasing, got {lo!r}, {hi!r} {unit}", file=file, key=f"{where}.bounds")
+    if fk.scale == "log" and lo <= 0:
+        raise UserError("log scale needs bounds > 0", file=file, key=f"{where}.bounds")
+    start = _rig_value(rig, key) if fk.start is None else _quantity(fk.start, unit, file, f"{where}.start")
+    if not lo <= start <= hi:
+        raise UserError(f"start {start!r} {unit} outside the bounds [{lo!r}, {hi!r}]", file=file, key=f"{where}.start")
+    for v, what in ((lo, "lower"), (hi, "upper")):         # the schema's own range must hold at both ends
+        try:
+            load_rig(rig_ref, {key: v, **{k: v * f for k, f in fk.also.items()}})
+        except UserError as exc:
+            raise UserError(f"the {what} bound is refused by the rig schema ({exc.reason})", file=file,
+                            key=f"{where}.bounds") from None
+    for other, factor in fk.also.items():
+        if unit_of(Rig, other) != unit:
+            raise UserError(f"must be a rig key in {unit or 'dimensionless'} like {key}", file=file,
+                            key=f"{where}.also.{other}")
+        if not (math.isfinite(factor) and factor > 0):
+            raise UserError(f"the factor must be > 0, got {factor!r}", file=file, key=f"{where}.also.{other}")
+    return Parameter(key, lo, hi, start, fk.scale, unit, fk.reason, fk.also)
+
+
+def _target_data(doc: SpecDoc, path: Path, file: str) -> dict[str, np.ndarray]:
+    """The targets' checks beyond the schema, and the measured data of the frf and timeseries targets."""
     data = {}
     for i, t in enumerate(doc.targets):
         if t.kind == "margins" and t.gain_margin_db is None and t.phase_margin_deg is None:
@@ -359,14 +378,7 @@ def load_spec(path: str | Path) -> Spec:
             data[t.name] = read_timeseries_csv(path.parent / t.file, file, f"targets.{i}.file")
             if t.start is not None and t.start > data[t.name][-1, 0]:
                 raise UserError("after the file's last time", file=file, key=f"targets.{i}.start")
-    for j, folder in enumerate(doc.method.warm_start):
-        if not (path.parent / folder / "evaluations.jsonl").is_file():
-            raise UserError(f"no evaluations.jsonl in {path.parent / folder}", file=file, key=f"method.warm_start.{j}")
-        if doc.method.name != "nsga2":
-            raise UserError("only nsga2 takes a warm start", file=file, key="method.warm_start")
-    spec = Spec(path, doc, rig_ref, rig, params, data)
-    spec.sha256 = fingerprint(doc, rig, data)
-    return spec
+    return data
 
 
 def fingerprint(doc: SpecDoc, rig: Rig, data: dict[str, np.ndarray]) -> str:
