@@ -19,7 +19,6 @@ CLI (hooked into ``elisa-twin snapshot``)::
 
 from __future__ import annotations
 
-import argparse
 import io
 import math
 import os
@@ -34,7 +33,7 @@ from pathlib import Path
 from .layout import TIMELINE
 from .viewer import free_port, viewer_binary, wait_for_port
 
-__all__ = ["snapshot", "main_snapshot", "VULKAN_PACKAGES", "ViewerCannotRender"]
+__all__ = ["snapshot", "snapshot_command", "VULKAN_PACKAGES", "ViewerCannotRender"]
 
 VULKAN_PACKAGES = "mesa-vulkan-drivers libvulkan1"
 _GPU_WORDS = ("adapter", "vulkan", "wgpu", "graphics", "gpu", "render context")
@@ -250,51 +249,28 @@ def _seconds(text: str) -> float:
     return float(s)
 
 
-class _OneLineParser(argparse.ArgumentParser):
-    """A bad command line is one line `error: ...` and exit code 2, as for every elisa-twin command (viz does
-    not import elisa_twin, so not its UserError)."""
-
-    def error(self, message):
-        print(f"error: {self.prog}: {message}", file=sys.stderr)
-        raise SystemExit(2)
-
-
-def main_snapshot(argv: list[str] | None = None) -> int:
-    """``elisa-twin snapshot RECORDING.rrd --at T --out FILE.png``: 0 on success, 2 on a usage error (missing
-    file, bad time) or a missing setup (no Vulkan: the packages to install), 1 if the viewer fails otherwise.
-    Errors are one line ``error: ...`` on stderr, as for every ``elisa-twin`` command."""
-    prog = "elisa-twin snapshot"
-    p = _OneLineParser(prog=prog, description="render a recording at one instant to a PNG (headless)")
-    p.add_argument("recording", help="a recording.rrd")
-    p.add_argument("--at", required=True, help="simulated time in seconds, e.g. 2 or '2 s'")
-    p.add_argument("--out", required=True, help="output .png")
-    p.add_argument("--width", type=int, default=1280)
-    p.add_argument("--height", type=int, default=720)
-    p.add_argument("--timeout", type=float, default=60.0, help="seconds before giving up (default 60)")
-    try:
-        args = p.parse_args(argv)
-    except SystemExit as e:
-        return int(e.code or 0)
+def snapshot_command(recording, at, out, width: int = 1280, height: int = 720, timeout: float = 60.0) -> int:
+    """``elisa-twin snapshot RECORDING.rrd --at T --out FILE.png`` (its options are declared in the
+    `elisa-twin` command registry): 0 on success, 2 on a usage error (missing file, bad time) or a missing
+    setup (no Vulkan: the packages to install), 1 if the viewer fails otherwise. Errors are one line
+    ``error: ...`` on stderr, as for every ``elisa-twin`` command (viz does not import elisa_twin, so not
+    its UserError). ``at``: seconds, a number or text such as ``"2 s"``."""
 
     def fail(code: int, msg: str) -> int:
         print(f"error: {msg}", file=sys.stderr)
         return code
 
     try:
-        at = _seconds(args.at)
+        at = _seconds(at)
     except ValueError:
-        return fail(2, f"--at: not a time in seconds: {args.at!r}")
-    if not Path(args.recording).is_file():
-        return fail(2, f"no such recording: {args.recording}")
+        return fail(2, f"--at: not a time in seconds: {at!r}")
+    if not Path(recording).is_file():
+        return fail(2, f"no such recording: {recording}")
     try:
-        out = snapshot(args.recording, at, args.out, width=args.width, height=args.height, timeout_s=args.timeout)
+        path = snapshot(recording, at, out, width=width, height=height, timeout_s=timeout)
     except (FileNotFoundError, ValueError, ViewerCannotRender) as e:
         return fail(2, str(e))
     except RuntimeError as e:
         return fail(1, str(e))
-    print(f"wrote {out}")
+    print(f"wrote {path}")
     return 0
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main_snapshot())

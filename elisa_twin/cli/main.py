@@ -47,11 +47,11 @@ class CommandParser(ArgumentParser):
         return super().format_usage()
 
 
-def _prints_help(parser: argparse.ArgumentParser):
-    """The handler of a group given none of its commands: the group's help on stdout, exit code 2."""
+def _names_its_commands(parser: argparse.ArgumentParser, group: Command, choices):
+    """The handler of a group given none of its commands: one line naming them, exit code 2."""
     def handler(args) -> int:
-        print(parser.format_help().strip())
-        return 2
+        raise UserError(f"{parser.prog}: give the {group.subcommands}: {', '.join(choices)} "
+                        f"(`{parser.prog} --help` says what each does)")
     return handler
 
 
@@ -66,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
                                                       description=command.description or command.help)
         if command.subcommands is not None:
             groups[command.path] = parser.add_subparsers(dest=command.subcommands)
-            parser.set_defaults(func=_prints_help(parser))
+            parser.set_defaults(func=_names_its_commands(parser, command, groups[command.path].choices))
         else:
             parser.set_defaults(func=command.handler)
     return root

@@ -346,11 +346,9 @@ def _cmd_plot(args) -> int:
     return 0
 
 
-def _cmd_runway(args) -> int:
-    if not args.rest or args.rest[0] != "iri":
-        raise UserError("usage: elisa-twin runway iri PROFILE.csv [--json] [--segment M] [--plot FILE.png]")
-    from elisa_twin.command.roughness import main_iri
-    return main_iri(args.rest[1:])
+def _cmd_runway_iri(args) -> int:
+    from elisa_twin.command.roughness import iri_command
+    return iri_command(args.profile, args.json, args.segment, args.plot)
 
 
 def _cmd_reproduce(args) -> int:
@@ -359,8 +357,8 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_snapshot(args) -> int:
-    from viz.snapshot import main_snapshot
-    return main_snapshot(args.rest)
+    from viz.snapshot import snapshot_command
+    return snapshot_command(args.recording, args.at, args.out, args.width, args.height, args.timeout)
 
 
 # ---- how some defaults and helps read --------------------------------------------------------------------
@@ -389,7 +387,6 @@ FIXTURE_HELP = ("free: the loaded leg on the drum; locked: the platform blocked 
 FORCE_BY_FIXTURE_HELP = "(default 30 kN; 0 on the locked and spring fixtures)"
 CLUSTER = Option("--cluster", api="cluster", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786")
 QUIET = Option("--quiet", action="store_true", help="no progress lines")
-REST = Option("rest", nargs=argparse.REMAINDER)         # parsed by the command itself
 
 
 def _rig_options(**own_defaults) -> tuple[Option, ...]:
@@ -454,8 +451,13 @@ COMMANDS: tuple[Command, ...] = (
         Option("--signals", help="comma-separated signal names, one panel each (default: the default views)"),
         Option("--t", help="time window T0,T1 in seconds"),
         Option("--out", help="PNG file (default RUN_DIR/signals.png)"))),
-    Command(("runway",), "runway tools: `runway iri PROFILE.csv` (International Roughness Index)", _cmd_runway,
-            options=(REST,)),
+    Command(("runway",), "runway tools: `runway iri PROFILE.csv` (International Roughness Index)",
+            subcommands="tool"),
+    Command(("runway", "iri"), "International Roughness Index of a profile CSV (mm/m)", _cmd_runway_iri, options=(
+        Option("profile", help="CSV with the header distance_m,elevation_m"),
+        Option("--json", action="store_true", help="print one JSON object"),
+        Option("--segment", type=float, metavar="METRES", help="also give the IRI per segment of this length (e.g. 100)"),
+        Option("--plot", metavar="FILE.png", help="write the profile and IRI plot"))),
     Command(("analyze",), "the analyses of the force loop and of the rig's capability (`analyze --help` lists them)",
             subcommands="analysis"),
     Command(("analyze", "margins"), "force-loop open-loop response and stability margins (paper Fig. 10)",
@@ -531,7 +533,14 @@ COMMANDS: tuple[Command, ...] = (
         Option("--update-readme", action="store_true",
                help="put the results table into README.md between the results markers (full mode only)"),
         Option("--quiet", action="store_true", help="no progress lines on stderr"))),
-    Command(("snapshot",), "render a recording at one instant to a PNG, headless", _cmd_snapshot, options=(REST,)),
+    Command(("snapshot",), "render a recording at one instant to a PNG, headless", _cmd_snapshot,
+            api=("viz.snapshot:snapshot_command",), options=(
+        Option("recording", help="a recording.rrd"),
+        Option("--at", required=True, help="simulated time in seconds, e.g. 2 or '2 s'"),
+        Option("--out", required=True, help="output .png"),
+        Option("--width", type=int, api="width", help="pixels"),
+        Option("--height", type=int, api="height", help="pixels"),
+        Option("--timeout", type=float, api="timeout", help="seconds before giving up"))),
     # sweep_scaling's own default is 4 cases: --cases keeps the command line's 8
     Command(("bench",), "real-time factor and step-cost ratio of landing-dry-55", _cmd_bench,
             api=("elisa_twin.cli.bench:benchmark",), options=(

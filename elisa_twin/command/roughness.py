@@ -33,7 +33,7 @@ Functions:
     iri(distance, elevation, *, segment_length=None, dx=None) -> IriResult   (IRI in mm/m)
     iri_from_csv(path, *, segment_length=None) -> IriResult
     plot_profile_iri(profile_x, profile_z, segment_iri, path_png)
-    main_iri(argv) -> exit code: ``elisa-twin runway iri PROFILE.csv [--json] [--segment 100] [--plot F.png]``
+    iri_command(profile, json_out, segment, plot) -> exit code: ``elisa-twin runway iri PROFILE.csv ...``
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from ..errors import ArgumentParser, UserError
+from ..errors import UserError
 from .runway import read_profile_csv
 
 __all__ = [
@@ -61,7 +61,7 @@ __all__ = [
     "iri",
     "iri_from_csv",
     "plot_profile_iri",
-    "main_iri",
+    "iri_command",
 ]
 
 #: golden-car parameters per unit sprung mass: k1 [1/s^2] tire, k2 [1/s^2] suspension, c [1/s], mu [-]
@@ -241,36 +241,26 @@ def plot_profile_iri(profile_x, profile_z, segment_iri, path_png, *, title: str 
     return path
 
 
-def main_iri(argv: list[str] | None = None, *, out=None) -> int:
-    """``elisa-twin runway iri PROFILE.csv [--json] [--segment 100] [--plot FILE.png]``.
-
-    Prints the IRI in mm/m (and the segment IRIs when --segment is given), or one JSON object with
-    --json. Returns 0; bad input raises UserError (the CLI prints it and exits 2).
-    """
+def iri_command(profile, json_out: bool = False, segment: float | None = None, plot=None, *, out=None) -> int:
+    """``elisa-twin runway iri PROFILE.csv [--json] [--segment 100] [--plot FILE.png]`` (options declared in
+    the command registry). Prints the IRI in mm/m (and the segment IRIs when ``segment`` is given), or one
+    JSON object with ``json_out``. Returns 0; bad input raises UserError (the CLI prints it and exits 2)."""
     out = out or sys.stdout
-    parser = ArgumentParser(prog="elisa-twin runway iri",
-                                     description="International Roughness Index of a profile CSV (mm/m)")
-    parser.add_argument("profile", help="CSV with the header distance_m,elevation_m")
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--segment", type=float, default=None, metavar="METRES",
-                        help="also give the IRI per segment of this length (e.g. 100)")
-    parser.add_argument("--plot", default=None, metavar="FILE.png", help="write the profile and IRI plot")
-    args = parser.parse_args(argv)
-    if args.segment is not None and not (args.segment > 0 and math.isfinite(args.segment)):
-        raise UserError(f"must be a positive length in metres, got {args.segment!r}", file="--segment")
-    res = iri_from_csv(args.profile, segment_length=args.segment)
-    if args.plot:
-        d, z = read_profile_csv(args.profile)
-        plot_profile_iri(d, z, res, args.plot, title=f"{Path(args.profile).name}: IRI {res.iri:.3f} mm/m")
-    if args.json:
-        doc = {"file": str(args.profile), **res.as_dict()}
-        if args.plot:
-            doc["plot"] = str(args.plot)
+    if segment is not None and not (segment > 0 and math.isfinite(segment)):
+        raise UserError(f"must be a positive length in metres, got {segment!r}", file="--segment")
+    res = iri_from_csv(profile, segment_length=segment)
+    if plot:
+        d, z = read_profile_csv(profile)
+        plot_profile_iri(d, z, res, plot, title=f"{Path(profile).name}: IRI {res.iri:.3f} mm/m")
+    if json_out:
+        doc = {"file": str(profile), **res.as_dict()}
+        if plot:
+            doc["plot"] = str(plot)
         print(json.dumps(doc, indent=2), file=out)
     else:
-        print(f"{args.profile}: IRI {res.iri:.3f} mm/m over {res.length:.2f} m (dx {res.dx:g} m)", file=out)
-        for a, b, v in res.segments:
-            print(f"  {a:10.2f} - {b:10.2f} m  IRI {v:7.3f} mm/m", file=out)
-        if args.plot:
-            print(f"wrote {args.plot}", file=out)
+        print(f"{profile}: IRI {res.iri:.3f} mm/m over {res.length:.2f} m (dx {res.dx:g} m)", file=out)
+        for lo, hi, v in res.segments:
+            print(f"  {lo:10.2f} - {hi:10.2f} m  IRI {v:7.3f} mm/m", file=out)
+        if plot:
+            print(f"wrote {plot}", file=out)
     return 0

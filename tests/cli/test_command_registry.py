@@ -9,7 +9,7 @@ import inspect
 
 import pytest
 
-from elisa_twin.cli.main import build_parser
+from elisa_twin.cli.main import build_parser, main
 from elisa_twin.cli.registry import COMMANDS, Option
 
 LEAVES = [c for c in COMMANDS if c.subcommands is None]
@@ -55,12 +55,13 @@ def test_every_command_is_reachable(command):
 
 
 @pytest.mark.parametrize("group", GROUPS, ids=_name)
-def test_a_group_alone_lists_its_commands_with_exit_code_2(group, capsys):
-    args = build_parser().parse_args(list(group.path))
-    assert args.func(args) == 2
-    out = capsys.readouterr().out
+def test_a_group_alone_names_its_commands_in_one_line_with_exit_code_2(group, capsys):
+    assert main(list(group.path)) == 2
+    captured = capsys.readouterr()
+    err = captured.err.strip().splitlines()
     members = [c.path[-1] for c in COMMANDS if c.path[:-1] == group.path]
-    assert members and all(name in out for name in members), out
+    assert len(err) == 1 and err[0].startswith("error: ") and not captured.out, captured
+    assert members and all(name in err[0] for name in members), err
 
 
 @pytest.mark.parametrize("command,option", FRONTED, ids=[f"{_name(c)} {o.name}" for c, o in FRONTED])

@@ -12,7 +12,7 @@ from elisa_twin.command.roughness import (
     golden_car_matrices,
     iri,
     iri_from_csv,
-    main_iri,
+    iri_command,
     plot_profile_iri,
 )
 from elisa_twin.command.runway import Iso8608, write_profile_csv
@@ -106,6 +106,7 @@ def test_non_uniform_sampling_is_resampled():
 
 
 def test_csv_cli_and_plot(tmp_path, capsys):
+    from elisa_twin.cli.main import main as cli_main
     x = np.arange(0.0, 300.0 + 1e-9, 0.25)
     z = 0.004 * np.sin(2 * np.pi * x / 15.0)
     path = tmp_path / "prof.csv"
@@ -113,11 +114,11 @@ def test_csv_cli_and_plot(tmp_path, capsys):
     res = iri_from_csv(path, segment_length=100.0)
     assert res.iri == iri(x, z).iri
     png = tmp_path / "iri.png"
-    assert main_iri([str(path), "--json", "--segment", "100", "--plot", str(png)]) == 0
+    assert cli_main(["runway", "iri", str(path), "--json", "--segment", "100", "--plot", str(png)]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["iri_mm_per_m"] == pytest.approx(res.iri) and len(doc["segments"]) == 3
     assert png.stat().st_size > 1000
-    assert main_iri([str(path)]) == 0
+    assert cli_main(["runway", "iri", str(path)]) == 0
     assert "mm/m" in capsys.readouterr().out
     plot_profile_iri(x, z, [(0.0, 150.0, 2.0), (150.0, 300.0, 3.0)], tmp_path / "p2.png")
     assert (tmp_path / "p2.png").is_file()
@@ -129,8 +130,8 @@ def test_bad_input_refused(tmp_path):
     with pytest.raises(UserError, match="too short"):
         iri_from_csv(short)
     with pytest.raises(UserError, match="--segment"):
-        main_iri([str(short), "--segment", "-5"])
+        iri_command(str(short), segment=-5.0)
     with pytest.raises(UserError, match="file not found"):
-        main_iri([str(tmp_path / "missing.csv")])
+        iri_command(str(tmp_path / "missing.csv"))
     with pytest.raises(ValueError, match="increasing"):
         iri([0.0, 1.0, 1.0], [0.0, 0.0, 0.0])

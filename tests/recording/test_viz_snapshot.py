@@ -17,7 +17,7 @@ from PIL import Image
 
 from viz import force_arrow, site_positions, write_recording
 from viz.rebuild import poses_from_joint_signals
-from viz.snapshot import VULKAN_PACKAGES, main_snapshot, snapshot
+from viz.snapshot import VULKAN_PACKAGES, snapshot, snapshot_command
 
 RIG_XML = Path(__file__).resolve().parents[2] / "mjcf" / "rig.xml"
 UNITS = {"force_cmd": "N", "force_hla": "N", "tire_force": "N", "p1": "Pa", "p2": "Pa", "drum_tip_speed": "m/s",
@@ -109,15 +109,15 @@ def test_snapshot_at_2s_is_a_png_of_the_requested_size_showing_rig_and_plots(sam
         assert img[470:680, 220:540].std() > 10
 
 
-def test_main_snapshot_exit_codes(sample_rrd, tmp_path, capsys):
+def test_snapshot_command_exit_codes(sample_rrd, tmp_path, capsys):
     sample_rrd, _ = sample_rrd
     out = tmp_path / "x.png"
-    assert main_snapshot([str(tmp_path / "missing.rrd"), "--at", "2", "--out", str(out)]) == 2
-    assert main_snapshot([str(sample_rrd), "--at", "two", "--out", str(out)]) == 2
-    assert main_snapshot([str(sample_rrd), "--at", "-1", "--out", str(out)]) == 2
+    assert snapshot_command(str(tmp_path / "missing.rrd"), "2", str(out)) == 2
+    assert snapshot_command(str(sample_rrd), "two", str(out)) == 2
+    assert snapshot_command(str(sample_rrd), "-1", str(out)) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 3 and all(line.startswith("error: ") for line in err)
-    code = main_snapshot([str(sample_rrd), "--at", "99 s", "--out", str(out), "--width", "320", "--height", "200"])
+    code = snapshot_command(str(sample_rrd), "99 s", str(out), width=320, height=200)
     msg = capsys.readouterr().err
     if code == 2 and VULKAN_PACKAGES in msg:
         pytest.skip(f"headless rerun viewer unavailable: {msg.strip()}")
