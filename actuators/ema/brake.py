@@ -136,6 +136,7 @@ def brake_step_each(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_su
 
 @njit(cache=True)
 def _brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, out, share):
+    """RK4 over the EMAs' continuous states and the stack (x_eb, v_eb) together, n_sub substeps of dt."""
     ne = ema_states.shape[0]
     ni = 1 if share and emas_identical(ema_states, force_cmd, p_ema) else ne    # EMAs integrated
     nc = EMA_N_CONT
@@ -147,7 +148,6 @@ def _brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, o
     k3 = np.empty((ne, nc))
     k4 = np.empty((ne, nc))
     vp = np.empty((ne, 3))
-    fe = np.empty(ne)
     fi = np.empty(ne)
     f_acc = 0.0
     for j in range(n_sub):
@@ -157,47 +157,14 @@ def _brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, o
                 y0[e, k] = ema_states[e, k]
         x0 = stack_state[BRK_S_X_EB]
         v0 = stack_state[BRK_S_V_EB]
-        # stage 1
-        for e in range(ni):
+        for e in range(ni):                                  # stage 1, at the substep's start
             fi[e], _ = _ema_rhs(y0[e], vp[e], x0, v0, p_ema[e], False, k1[e])
-        fn = _pad_sum(fi, ni, ne)
-        fn1 = fn
+        fn1 = _pad_sum(fi, ni, ne)
         kx1 = v0
-        kv1 = st.stack_acceleration(fn, x0, v0, p_stack)
-        # stage 2
-        xs = x0 + 0.5 * h * kx1
-        vs = v0 + 0.5 * h * kv1
-        for e in range(ni):
-            for k in range(nc):
-                yt[e, k] = y0[e, k] + 0.5 * h * k1[e, k]
-            fi[e], _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k2[e])
-        fn = _pad_sum(fi, ni, ne)
-        fn2 = fn
-        kx2 = vs
-        kv2 = st.stack_acceleration(fn, xs, vs, p_stack)
-        # stage 3
-        xs = x0 + 0.5 * h * kx2
-        vs = v0 + 0.5 * h * kv2
-        for e in range(ni):
-            for k in range(nc):
-                yt[e, k] = y0[e, k] + 0.5 * h * k2[e, k]
-            fi[e], _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k3[e])
-        fn = _pad_sum(fi, ni, ne)
-        fn3 = fn
-        kx3 = vs
-        kv3 = st.stack_acceleration(fn, xs, vs, p_stack)
-        # stage 4
-        xs = x0 + h * kx3
-        vs = v0 + h * kv3
-        for e in range(ni):
-            for k in range(nc):
-                yt[e, k] = y0[e, k] + h * k3[e, k]
-            fi[e], _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k4[e])
-        fn = _pad_sum(fi, ni, ne)
-        fn4 = fn
-        kx4 = vs
-        kv4 = st.stack_acceleration(fn, xs, vs, p_stack)
-        # update
+        kv1 = st.stack_acceleration(fn1, x0, v0, p_stack)
+        fn2, kx2, kv2 = _rk4_stage(0.5 * h, y0, k1, x0, v0, kx1, kv1, vp, p_ema, p_stack, ni, ne, yt, fi, k2)
+        fn3, kx3, kv3 = _rk4_stage(0.5 * h, y0, k2, x0, v0, kx2, kv2, vp, p_ema, p_stack, ni, ne, yt, fi, k3)
+        fn4, kx4, kv4 = _rk4_stage(h, y0, k3, x0, v0, kx3, kv3, vp, p_ema, p_stack, ni, ne, yt, fi, k4)
         c = h / 6.0
         for e in range(ni):
             for k in range(nc):
@@ -209,21 +176,40 @@ def _brake_step(ema_states, stack_state, force_cmd, p_ema, p_stack, dt, n_sub, o
     for e in range(ni, ne):                                  # identical: the others follow EMA 0
         for k in range(ema_states.shape[1]):
             ema_states[e, k] = ema_states[0, k]
+    _brake_outputs(ema_states, stack_state, p_ema, ni, f_acc / n_sub, out)
+
+
+@njit(cache=True)
+def _rk4_stage(ah, y0, k_prev, x0, v0, kx_prev, kv_prev, vp, p_ema, p_stack, ni, ne, yt, fi, k_out):
+    """One later RK4 stage at y0 + ah k_prev, (x0, v0) + ah (kx_prev, kv_prev): the EMAs' rates into k_out,
+    the pad force F_n, and the stack's rates (kx, kv)."""
+    xs = x0 + ah * kx_prev
+    vs = v0 + ah * kv_prev
+    for e in range(ni):
+        for k in range(EMA_N_CONT):
+            yt[e, k] = y0[e, k] + ah * k_prev[e, k]
+        fi[e], _ = _ema_rhs(yt[e], vp[e], xs, vs, p_ema[e], False, k_out[e])
+    fn = _pad_sum(fi, ni, ne)
+    return fn, vs, st.stack_acceleration(fn, xs, vs, p_stack)
+
+
+@njit(cache=True)
+def _brake_outputs(ema_states, stack_state, p_ema, ni, fn_mean, out):
+    """The brake's outputs at the step's end: each EMA's force, current, speed and measured force, F_n."""
     x_eb = stack_state[BRK_S_X_EB]
     v_eb = stack_state[BRK_S_V_EB]
     eo = np.zeros(EMA_N_OUT)
     fn = 0.0
-    for e in range(ne):
+    for e in range(ema_states.shape[0]):
         if e < ni:
             _ema_outputs(ema_states[e], p_ema[e], x_eb, v_eb, 0.0, 0.0, eo)
-        fe[e] = eo[EMA_O_FORCE]
-        fn += fe[e]
+        fn += eo[EMA_O_FORCE]
         out[BRK_O_FORCE + e] = eo[EMA_O_FORCE]
         out[BRK_O_IQ + e] = eo[EMA_O_IQ]
         out[BRK_O_SPEED + e] = eo[EMA_O_SPEED]
         out[BRK_O_F_MEAS + e] = eo[EMA_O_F_MEAS]
     out[BRK_O_FN] = fn
-    out[BRK_O_FN_MEAN] = f_acc / n_sub
+    out[BRK_O_FN_MEAN] = fn_mean
     out[BRK_O_X_EB] = x_eb
     out[BRK_O_V_EB] = v_eb
 

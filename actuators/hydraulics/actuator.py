@@ -236,6 +236,42 @@ def _rates(q, qd, xs, p1, p2, u, x, x_dot, p, v, c, bp):
 
 
 @njit(cache=True)
+def _ros2_substep(q, qd, xs, p1, p2, u, x0, x_dot, h, gh, floor, xmax, p, v, c, bp):
+    """One ROS2 substep of h from the rod position x0 (the pressure block linearly implicit, W = I - gamma h J;
+    the spool clipped at its stops, the pressures at the floor); the new (q, qd, xs, p1, p2)."""
+    r = _rates(q, qd, xs, p1, p2, u, x0, x_dot, p, v, c, bp)
+    # W = I - gamma h J on the pressure block (an M-matrix: det > 0)
+    m11 = 1.0 - gh * r[5]
+    m12 = -gh * r[6]
+    m21 = -gh * r[7]
+    m22 = 1.0 - gh * r[8]
+    det = m11 * m22 - m12 * m21
+    k1q = r[0]
+    k1qd = r[1]
+    k1xs = r[2]
+    k1p1 = (m22 * r[3] - m12 * r[4]) / det
+    k1p2 = (m11 * r[4] - m21 * r[3]) / det
+
+    xs_s = min(max(xs + h * k1xs, -xmax), xmax)
+    p1_s = max(p1 + h * k1p1, floor)
+    p2_s = max(p2 + h * k1p2, floor)
+    r2 = _rates(q + h * k1q, qd + h * k1qd, xs_s, p1_s, p2_s, u, x0 + x_dot * h, x_dot, p, v, c, bp)
+    b1 = r2[3] - 2.0 * k1p1
+    b2 = r2[4] - 2.0 * k1p2
+    k2q = r2[0] - 2.0 * k1q
+    k2qd = r2[1] - 2.0 * k1qd
+    k2xs = r2[2] - 2.0 * k1xs
+    k2p1 = (m22 * b1 - m12 * b2) / det
+    k2p2 = (m11 * b2 - m21 * b1) / det
+
+    return (q + h * (1.5 * k1q + 0.5 * k2q),
+            qd + h * (1.5 * k1qd + 0.5 * k2qd),
+            min(max(xs + h * (1.5 * k1xs + 0.5 * k2xs), -xmax), xmax),
+            max(p1 + h * (1.5 * k1p1 + 0.5 * k2p1), floor),
+            max(p2 + h * (1.5 * k1p2 + 0.5 * k2p2), floor))
+
+
+@njit(cache=True)
 def hla_substeps(state, u_cmd, x, x_dot, p, dt, n_sub, out):
     """Advance the HLA over one base step dt with n_sub ROS2 substeps; write the outputs (see module)."""
     if n_sub < 1:
@@ -261,38 +297,8 @@ def hla_substeps(state, u_cmd, x, x_dot, p, dt, n_sub, out):
     p2 = state[S_P2]
 
     for k in range(n_sub):
-        x0 = x + x_dot * (k * h)
-        r = _rates(q, qd, xs, p1, p2, u, x0, x_dot, p, v, c, bp)
-        # W = I - gamma h J on the pressure block (an M-matrix: det > 0)
-        m11 = 1.0 - gh * r[5]
-        m12 = -gh * r[6]
-        m21 = -gh * r[7]
-        m22 = 1.0 - gh * r[8]
-        det = m11 * m22 - m12 * m21
-        k1q = r[0]
-        k1qd = r[1]
-        k1xs = r[2]
-        k1p1 = (m22 * r[3] - m12 * r[4]) / det
-        k1p2 = (m11 * r[4] - m21 * r[3]) / det
-
-        xs_s = min(max(xs + h * k1xs, -xmax), xmax)
-        p1_s = max(p1 + h * k1p1, floor)
-        p2_s = max(p2 + h * k1p2, floor)
-        r2 = _rates(q + h * k1q, qd + h * k1qd, xs_s, p1_s, p2_s, u, x0 + x_dot * h, x_dot,
-                    p, v, c, bp)
-        b1 = r2[3] - 2.0 * k1p1
-        b2 = r2[4] - 2.0 * k1p2
-        k2q = r2[0] - 2.0 * k1q
-        k2qd = r2[1] - 2.0 * k1qd
-        k2xs = r2[2] - 2.0 * k1xs
-        k2p1 = (m22 * b1 - m12 * b2) / det
-        k2p2 = (m11 * b2 - m21 * b1) / det
-
-        q = q + h * (1.5 * k1q + 0.5 * k2q)
-        qd = qd + h * (1.5 * k1qd + 0.5 * k2qd)
-        xs = min(max(xs + h * (1.5 * k1xs + 0.5 * k2xs), -xmax), xmax)
-        p1 = max(p1 + h * (1.5 * k1p1 + 0.5 * k2p1), floor)
-        p2 = max(p2 + h * (1.5 * k1p2 + 0.5 * k2p2), floor)
+        q, qd, xs, p1, p2 = _ros2_substep(q, qd, xs, p1, p2, u, x + x_dot * (k * h), x_dot, h, gh, floor, xmax,
+                                          p, v, c, bp)
 
     z = sf.bristle_update(state[S_Z], x_dot, dt, fr)
     state[S_PILOT] = q

@@ -207,44 +207,18 @@ def run_block(begin, k, dt, arrays):
     mj_addr = K.i1(arrays, AR_MJ_ADDR)
     ints = K.i1(arrays, AR_INTS)
     io = K.f1(arrays, AR_IO)
-    qpos = K.f1(arrays, AR_QPOS)
-    qvel = K.f1(arrays, AR_QVEL)
     ctrl = K.f1(arrays, AR_CTRL)
-    qadr = K.i1(arrays, AR_QADR)
-    vadr = K.i1(arrays, AR_VADR)
     cadr = K.i1(arrays, AR_CADR)
-    tendon_damping = K.f1(arrays, AR_TENDON_DAMPING)
-    dof_damping = K.f1(arrays, AR_DOF_DAMPING)
-    wrap_prm = K.f1(arrays, AR_WRAP_PRM)
-    rig_p = K.f1(arrays, AR_RIG_P)
-    sa_p = K.f1(arrays, AR_SA_P)
-    tire_p = K.f1(arrays, AR_TIRE_P)
-    plant_state = K.f1(arrays, AR_PLANT_STATE)
     out = K.f1(arrays, AR_OUT)
-    plant_cols = K.i2(arrays, AR_PLANT_COLS)
     blocks = K.i2(arrays, AR_BLOCKS)
-    rows = K.f2(arrays, AR_ROWS)
-    held_cols = K.i1(arrays, AR_HELD_COLS)
-    held_vals = K.f1(arrays, AR_HELD_VALS)
-    xpos = K.f2(arrays, AR_XPOS)
-    xquat = K.f2(arrays, AR_XQUAT)
-    body_ids = K.i1(arrays, AR_BODY_IDS)
-    pos = K.f3(arrays, AR_POS)
-    quat = K.f3(arrays, AR_QUAT)
-    pose_t = K.f1(arrays, AR_POSE_T)
     counters = K.i1(arrays, AR_COUNTERS)
-    step1, step2 = step_fns[0], step_fns[1]
+    step2 = step_fns[1]
     m_addr, d_addr = mj_addr[0], mj_addr[1]
-    n_steps, n_ctrl, n_rec, n_pose = ints[IN_N_STEPS], ints[IN_N_CTRL], ints[IN_N_REC], ints[IN_N_POSE]
-    slip_tendon, slip_wrap = ints[IN_SLIP_TENDON], ints[IN_SLIP_WRAP]
+    n_steps, n_ctrl, n_rec = ints[IN_N_STEPS], ints[IN_N_CTRL], ints[IN_N_REC]
     out_addr, n_out = arrays[AR_OUT, 0], out.shape[0]
     i_motor = cadr[P.A_MOTOR]
-    row = counters[CN_ROW]
-    prow = counters[CN_PROW]
     if begin:
-        _call_void_pp(step1, m_addr, d_addr)
-        P.plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, dof_damping, wrap_prm, slip_tendon,
-                     slip_wrap, rig_p, sa_p, tire_p, plant_state, dt, 0.0, 0.0, out)
+        _step1_and_plant(arrays, dt)
         counters[CN_STATUS] = TICK
         return k
     while True:
@@ -253,36 +227,57 @@ def run_block(begin, k, dt, arrays):
                                                     dt, out_addr, n_out)
         ctrl[i_motor] = io[IO_MOTOR]
         if k % n_rec == 0:
-            if row >= rows.shape[0]:                  # numba checks no bounds: never write past the table
-                raise IndexError("run_block: more recorded rows than the table holds")
-            r = rows[row]
-            record_row(r, k * dt, held_cols, held_vals, ctrl, cadr, out, plant_cols, qpos, qadr, ints[IN_FLY_QADR],
-                       ints[IN_C_JOINT], ints[IN_C_TIME], ints[IN_C_FORCE_HLA], ints[IN_C_BRAKE_TORQUE])
-            _record_blocks(r, blocks)
-            row += 1
-            if k % n_pose == 0:
-                if prow >= pos.shape[0]:
-                    raise IndexError("run_block: more pose rows than the table holds")
-                record_pose(pos[prow], quat[prow], xpos, xquat, body_ids)
-                pose_t[prow] = k * dt
-                prow += 1
+            _record_step(arrays, k, dt)
             if io[IO_STOP] != 0.0:
-                counters[CN_ROW] = row
-                counters[CN_PROW] = prow
                 counters[CN_STATUS] = STOPPED
                 return k
         _call_void_pp(step2, m_addr, d_addr)
         k += 1
         if k > n_steps:
-            counters[CN_ROW] = row
-            counters[CN_PROW] = prow
             counters[CN_STATUS] = FINISHED
             return k
-        _call_void_pp(step1, m_addr, d_addr)
-        P.plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, dof_damping, wrap_prm, slip_tendon,
-                     slip_wrap, rig_p, sa_p, tire_p, plant_state, dt, 0.0, 0.0, out)
+        _step1_and_plant(arrays, dt)
         if k % n_ctrl == 0:
-            counters[CN_ROW] = row
-            counters[CN_PROW] = prow
             counters[CN_STATUS] = TICK
             return k
+
+
+@njit(cache=True)
+def _step1_and_plant(arrays, dt):
+    """mj_step1 of the step, then the plant kernel on its state (forces into ctrl, implicit dampings)."""
+    step_fns = K.i1(arrays, AR_STEP_FNS)
+    mj_addr = K.i1(arrays, AR_MJ_ADDR)
+    ints = K.i1(arrays, AR_INTS)
+    _call_void_pp(step_fns[0], mj_addr[0], mj_addr[1])
+    P.plant_step(K.f1(arrays, AR_QPOS), K.f1(arrays, AR_QVEL), K.f1(arrays, AR_CTRL), K.i1(arrays, AR_QADR),
+                 K.i1(arrays, AR_VADR), K.i1(arrays, AR_CADR), K.f1(arrays, AR_TENDON_DAMPING),
+                 K.f1(arrays, AR_DOF_DAMPING), K.f1(arrays, AR_WRAP_PRM), ints[IN_SLIP_TENDON], ints[IN_SLIP_WRAP],
+                 K.f1(arrays, AR_RIG_P), K.f1(arrays, AR_SA_P), K.f1(arrays, AR_TIRE_P),
+                 K.f1(arrays, AR_PLANT_STATE), dt, 0.0, 0.0, K.f1(arrays, AR_OUT))
+
+
+@njit(cache=True)
+def _record_step(arrays, k, dt):
+    """The record of step k: the next row (the loop's columns, the blocks' RECORD elements) and, every
+    pose period, the next pose row; counters' row and pose row advance."""
+    ints = K.i1(arrays, AR_INTS)
+    counters = K.i1(arrays, AR_COUNTERS)
+    rows = K.f2(arrays, AR_ROWS)
+    pos = K.f3(arrays, AR_POS)
+    row, prow = counters[CN_ROW], counters[CN_PROW]
+    if row >= rows.shape[0]:                  # numba checks no bounds: never write past the table
+        raise IndexError("run_block: more recorded rows than the table holds")
+    r = rows[row]
+    record_row(r, k * dt, K.i1(arrays, AR_HELD_COLS), K.f1(arrays, AR_HELD_VALS), K.f1(arrays, AR_CTRL),
+               K.i1(arrays, AR_CADR), K.f1(arrays, AR_OUT), K.i2(arrays, AR_PLANT_COLS), K.f1(arrays, AR_QPOS),
+               K.i1(arrays, AR_QADR), ints[IN_FLY_QADR], ints[IN_C_JOINT], ints[IN_C_TIME], ints[IN_C_FORCE_HLA],
+               ints[IN_C_BRAKE_TORQUE])
+    _record_blocks(r, K.i2(arrays, AR_BLOCKS))
+    counters[CN_ROW] = row + 1
+    if k % ints[IN_N_POSE] == 0:
+        if prow >= pos.shape[0]:
+            raise IndexError("run_block: more pose rows than the table holds")
+        record_pose(pos[prow], K.f3(arrays, AR_QUAT)[prow], K.f2(arrays, AR_XPOS), K.f2(arrays, AR_XQUAT),
+                    K.i1(arrays, AR_BODY_IDS))
+        K.f1(arrays, AR_POSE_T)[prow] = k * dt
+        counters[CN_PROW] = prow + 1

@@ -57,6 +57,23 @@ R_DRUM_RADIUS, R_ATTACH_K, R_ATTACH_C, N_RIG = range(4)
 
 
 @njit(cache=True)
+def _stroke_friction_damping(s, s_dot, f_gas, f_t, sa_p, state, h):
+    """The strut friction's implicit damping c_f = dF_fric/ds_dot at the stroke rate, or, where the rate
+    flips (module docstring), the law's steepest slope between the last rate and this one; a step (h > 0)
+    keeps this rate and its change for the next."""
+    v_prev = state[S_STROKE_RATE_PREV]
+    dv = s_dot - v_prev
+    v_steep = s_dot
+    if dv * state[S_STROKE_DV_PREV] < 0.0 and abs(dv) < STEEP_SPAN * sa_p[SA_FRICTION_VELOCITY]:   # a flip
+        lo, hi = min(v_prev, s_dot), max(v_prev, s_dot)
+        v_steep = 0.0 if lo <= 0.0 <= hi else (lo if lo > 0.0 else hi)  # the rate in [lo, hi] nearest 0
+    if h > 0.0:
+        state[S_STROKE_RATE_PREV] = s_dot
+        state[S_STROKE_DV_PREV] = dv
+    return friction_damping(s, v_steep, f_gas, f_t, sa_p)
+
+
+@njit(cache=True)
 def plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, dof_damping, wrap_prm, slip_tendon, slip_wrap,
                rig_p, sa_p, tire_p, state, h, x_rw, x_rw_dot, out):
     """Advance the plant's own states (`state`: the tread deflection, the last stroke rate) over the base step h [s]
@@ -87,17 +104,8 @@ def plant_step(qpos, qvel, ctrl, qadr, vadr, cadr, tendon_damping, dof_damping, 
         f_n, f_t, mu, lam, r_eff, dft = tire_forces(delta, delta_dot, w_w, w_d, tire_p)
         tread = kappa = 0.0
     f_sa, f_gas, f_hyd, f_fric = shock_absorber_force(s, s_dot, f_t, sa_p)
-    v_prev = state[S_STROKE_RATE_PREV]
-    dv = s_dot - v_prev
-    v_steep = s_dot
-    if dv * state[S_STROKE_DV_PREV] < 0.0 and abs(dv) < STEEP_SPAN * sa_p[SA_FRICTION_VELOCITY]:   # a flip
-        lo, hi = min(v_prev, s_dot), max(v_prev, s_dot)
-        v_steep = 0.0 if lo <= 0.0 <= hi else (lo if lo > 0.0 else hi)  # the rate in [lo, hi] nearest 0
-    c_f = friction_damping(s, v_steep, f_gas, f_t, sa_p)
+    c_f = _stroke_friction_damping(s, s_dot, f_gas, f_t, sa_p, state, h)
     dof_damping[vadr[J_STROKE]] = c_f
-    if h > 0.0:
-        state[S_STROKE_RATE_PREV] = s_dot
-        state[S_STROKE_DV_PREV] = dv
     u, w_ref = tire_p[TIRE_U_ROLL], tire_p[TIRE_OMEGA_REF]
     t_wrr = -rolling_resistance_torque(f_n, w_w, u, w_ref)
     t_drr = -rolling_resistance_torque(f_n, w_d, u, w_ref)
