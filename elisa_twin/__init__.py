@@ -19,13 +19,13 @@ from actuators import numba_cache as _numba_cache
 _numba_cache.configure(_Path(_actuators.__file__).parent, _Path(__file__).parent)
 
 from .api import (Analysis, Run, Sweep, calibrate, capability, closed_loop, gear_response, load_rig, load_scenario,
-                  margins, plot_signals, run, sweep)
+                  margins, plot_signals, run, sweep, twin)
 
 try:
     __version__ = _metadata.version("elisa-twin")
 except _metadata.PackageNotFoundError:      # a checkout that is not installed
     __version__ = "0+unknown"
 
-__all__ = ["run", "Run", "sweep", "Sweep", "calibrate", "load_rig", "load_scenario", "plot_signals", "Analysis", "margins",
+__all__ = ["run", "twin", "Run", "sweep", "Sweep", "calibrate", "load_rig", "load_scenario", "plot_signals", "Analysis", "margins",
            "closed_loop", "gear_response", "capability", "__version__"]
 

@@ -25,7 +25,7 @@ from elisa_twin.model.params import load_rig as _load_rig
 from elisa_twin.model.scenario import Scenario
 from elisa_twin.model.scenario import load_scenario as _load_scenario
 
-__all__ = ["load_rig", "load_scenario", "run", "Run", "sweep", "Sweep", "calibrate", "plot_signals", "Analysis",
+__all__ = ["load_rig", "load_scenario", "run", "twin", "Run", "sweep", "Sweep", "calibrate", "plot_signals", "Analysis",
            "margins", "closed_loop", "gear_response", "capability"]
 
 
@@ -57,6 +57,18 @@ def run(scenario: str | Path, *, rig: str | Path | None = None, set: dict[str, A
     from elisa_twin.io.outputs import signals_table
     return Run(signals_table(result), summary, inputs.resolved, _result=result, _model=twin.model,
                _recording_id=f"{inputs.scenario.name}-{inputs.sha256[:12]}")
+
+
+def twin(scenario: str | Path, *, rig: str | Path | None = None, set: dict[str, Any] | None = None,  # noqa: A002
+         inner_loop: str = "auto"):
+    """The twin of a scenario, to drive tick by tick: `reset(duration=...)`, `step(ticks)`, `advance_to(t)`,
+    `set_input(name, value)` (force_cmd, brake_cmd, drum_speed_set, valve_cmd), the last recorded row by
+    name, `result()`. Same arguments as `run`; stepped, it gives `run`'s bits (elisa_twin.sim.loop.Twin)."""
+    from elisa_twin.io.run import build_twin, resolve_inputs
+    sets = dict(set or {})
+    if rig is not None:
+        sets["scenario.rig"] = str(rig)
+    return build_twin(resolve_inputs(scenario, sets), inner_loop=inner_loop)
 
 
 class Run:

@@ -82,6 +82,19 @@ def test_version_and_the_plot_command(short_run, tmp_path):
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1 and "nope" in proc.stderr
 
 
+def test_a_stepped_twin_gives_the_runs_bits(short_run):
+    """et.twin takes run's arguments; reset, stepped to the end by advance_to, its signals are run's, bit for bit."""
+    from elisa_twin.io.outputs import signals_table
+    twin = et.twin("sine-5kN-2Hz")
+    twin.reset(duration=1.0)
+    out = twin.step(10)                          # ten 1 ms periods: the last row recorded is the tick at 9 ms
+    assert twin.time == pytest.approx(0.010) and out["time"] == pytest.approx(0.009)
+    twin.advance_to(1.0)
+    assert signals_table(twin.result()).equals(short_run.signals)
+    with pytest.raises(UserError, match="unknown scenario 'no-such-scenario'"):
+        et.twin("no-such-scenario")
+
+
 def test_the_readme_python_example_runs(tmp_path, monkeypatch):
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
     assert blocks, "the README has a Python example"
