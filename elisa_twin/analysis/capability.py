@@ -6,9 +6,7 @@ the first test that is not a sine response (a limit cycle: `closed_loop.DISTORTI
 `saturation_limit` (e.g. `SATURATION_LIMIT`, 5 %) it is cut at the last tested frequency below the first
 test whose valve sat at its stop for more than that fraction of the analysed time: while the valve is
 saturated the force loop is open, and the first harmonic can stay within -3 dB while the force is the
-valve's flow limit, not the command (measured on the leg at 30 kN: ±20 kN at 4 Hz -2.0 dB with the valve
-saturated 40 % of the time; in the time domain, 20 mm / 10 m from 60 m/s stays within -2.8 dB with the
-valve saturated in 17-43 % of its windows' time). The rig reproduces a sinusoidal leg force of amplitude F
+valve's flow limit, not the command (docs/analyses.md). The rig reproduces a sinusoidal leg force of amplitude F
 at frequency f when a tested amplitude at least as large still passes there:
 
     F_cap(f) = max { A_i : f_i >= f }          (0 where no tested amplitude passes; a lower bound:
@@ -37,8 +35,7 @@ earlier; so X0_max depends on (f, v), tabulated every PITCH_SPEED_STEP up to v_m
     L_min(X0) = the shortest L0 from which every longer pitch is reproduced (`reproduces`, `shortest_pitch`).
 
 The time-domain runs (`envelope_runs.py`, quasi-steady) are judged against this one: the envelope demand
-overstates what the same run meets (6 mm / 10 m: the envelope's peak 22.7 kN at 2.4 Hz against the pitch
-demand's 17.1 kN at 2.2 Hz, i.e. 22 m/s, and ~14 kN measured in the quasi-steady run at 20-25 m/s).
+overstates what the same run meets (docs/analyses.md).
 
 Tested amplitudes whose wheel left the drum in the troughs (`contact_lost` in closed_loop.json, from
 +-40 kN at the 30 kN mean) still count: their first-harmonic gain is what the load cell saw.

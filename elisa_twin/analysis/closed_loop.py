@@ -21,9 +21,8 @@ platform runs past its over-travel limit once the wheel has left the drum) is re
 monitor's name (`protection_tripped`) and measured again with the protections off.
 A mean of 0 kN is the blocked-load set-up (`platform.fixture = "locked"`, `analyze closed-loop --fixture
 locked`): the platform held against the frame by a stiff spring, the wheel clear of the drum, the HLA
-pushing and pulling on the lock. Measured with the rig paper-eq1 (eq. (1) alone, tuned on the blocked
-load): -3 dB at 9.0 Hz for +-5 kN and 4.4 Hz for +-50 kN, peaks < 0.1 dB; little flow is needed there,
-so no roll-off to < 1 Hz. The spring fixture (`--fixture spring`, docs/fixtures.md) is a compliant load at
+pushing and pulling on the lock; little flow is needed there, so no roll-off to < 1 Hz (the figures
+measured with the rig paper-eq1: docs/analyses.md). The spring fixture (`--fixture spring`, docs/fixtures.md) is a compliant load at
 0 kN, where the flow limit gives that roll-off.
 
 The frequency grid (default 0.2-30 Hz, 7 per decade) is followed by `refine` rounds (`REFINE_ROUNDS` in

@@ -12,10 +12,9 @@ prediction, point by point, with the same criterion:
 - the deceleration (`DECELERATIONS`): "braking", the scenario's 2500 N m (~0.37 g, the paper's Fig. 17
   test), or "quasi-steady", 250 N m (~0.06 g with the rolling resistance). The envelope's demand is the
   steady-state response of the aircraft on its gear (gear_response.py), and the leg resonance (~2.3 Hz,
-  damping 0.08, build-up time 1 / (zeta omega) ~ 0.9 s) needs a slow sweep to reach it: measured for
-  6 mm / 10 m at 2.2-2.3 Hz, a command of ~9 kN while braking at 0.37 g, 13.9 kN at 0.06 g, 16.3 kN
-  coasting at 0.026 g, against the demand's 17 kN. So a braking run tests less than the envelope
-  claims; the quasi-steady run tests what it claims;
+  damping 0.08, build-up time 1 / (zeta omega) ~ 0.9 s) needs a slow sweep to reach it, so a braking
+  run tests less than the envelope claims and the quasi-steady run tests what it claims (the figures:
+  docs/analyses.md);
 - the figure: while the drum slows from v_max, the runway's frequency f = v / L0 sweeps from
   v_max / L0 down. The record is cut into frequency windows [f_k, 1.25 f_k] (speed windows
   [L0 f_k, 1.25 L0 f_k]) from `F_MIN` to v_max / L0; in each the gain and phase lag of the load-cell

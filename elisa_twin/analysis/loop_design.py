@@ -17,14 +17,7 @@ and the peak of |T_l| from the grid. A candidate is admissible when GM >= gm_min
 every level; the best admissible one has the largest worst-level bandwidth among those whose worst
 peak is <= peak_max (if none, the smallest worst peak).
 
-What it shows on the baseline (measured when the loop design was added): the large-signal plant (strut sliding,
->= 2 % valve) integrates from 0.5 to 5 Hz (-40..-55 deg), dips at the platform-on-leg
-anti-resonance near 8 Hz and peaks at the oil-column resonance near 36 Hz, ~18 dB above its 8 Hz
-level. An integral loop with GM 25.6 dB then crosses over near 1 Hz; over the default grid no gain
-set keeps GM >= 25.6 dB and PM >= 60 deg at the three levels, and the widest worst-level bandwidth at
-GM >= 25.6 dB is 5.2 Hz with an 11 dB peak (paper: 8.9 Hz, < 1 dB). The linear composition is a
-prediction (2.05 Hz at 3 % for the baseline against 1.87 Hz measured at +-5 kN): `closed_loop.py`
-measures the nonlinear twin.
+What it shows on the baseline: docs/analyses.md.
 
 `analyze_loop_design(rig, out_dir, ...)` writes loop_design.json (levels, constraints, the
 baseline's and the best candidate's figures per level), candidates.csv (every candidate, worst-level

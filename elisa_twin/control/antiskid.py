@@ -10,8 +10,7 @@ Slip regulator on the command fraction a in [0, 1], discrete at the controller p
     a   = 0 while lambda > release_slip  (fast release before the wheel locks)
 
 Below ~5 m/s the slip reacts faster (~1/v) than the EMAs can release, and the regulator turns
-into the usual anti-skid cycling with short lock-ups (tried and measured: a gain schedule in v and
-a limited re-application rate made the stops 7-25 % longer without removing them).
+into the usual anti-skid cycling with short lock-ups (what was tried against it: docs/tire.md).
 
 lambda_peak = ln(c1 c2 / c3) / c2 is the Burckhardt optimum of the runway surface (1 for ice). The
 regulator starts at a = 1 (the pilot's full demand) and is inactive (a = 1) below `min_speed` of the
