@@ -1,11 +1,16 @@
 """The packages' import graph has no cycle, counting the imports inside functions too (a function-level
 import hides a cycle from Python but not from a reader): a static check of every module's import
-statements (ast), strongly connected components by Tarjan's algorithm."""
+statements (ast), strongly connected components by Tarjan's algorithm; and every module imports on its
+own in a fresh interpreter (tools/import_each.py, slow)."""
 
 from __future__ import annotations
 
 import ast
+import importlib.util
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGES = ("elisa_twin", "actuators", "viz")
@@ -99,3 +104,24 @@ def test_the_leaf_libraries_do_not_know_the_rig():
     for m, deps in graph.items():
         if m.startswith(("actuators", "viz")):
             assert not any(d.startswith("elisa_twin") for d in deps), (m, deps)
+
+
+@pytest.mark.slow
+def test_every_module_imports_on_its_own():
+    """Each module imported first, in a fresh interpreter (tools/import_each.py, ~50 s on 2 cores): none
+    needs another imported before it."""
+    spec = importlib.util.spec_from_file_location("import_each", ROOT / "tools" / "import_each.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    names = tool.modules()
+    assert len(names) > 100 and "elisa_twin.sim.loop" in names
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        failed = {n: e for n, e in zip(names, pool.map(tool.import_alone, names)) if e is not None}
+    assert failed == {}
+
+
+def test_the_import_check_sees_a_module_that_fails_alone():
+    spec = importlib.util.spec_from_file_location("import_each", ROOT / "tools" / "import_each.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    assert tool.import_alone("elisa_twin.no_such_module").startswith("ModuleNotFoundError")
