@@ -654,10 +654,8 @@ class Twin:
         return self._collect(self._stepping())
 
     def set_input(self, name: str, value: float | None) -> None:
-        """Replace a scenario command from the next tick on (None gives it back): force_cmd [N], brake_cmd
-        [N m], drum_speed_set [m/s tip speed, the drive engaged], valve_cmd [-1..1, the electro-hydraulic
-        HLA in open loop: force and position loops bypassed, Fig. 5's compensations still added where the
-        rig has them]."""
+        """Replace a scenario command from the next tick on (None gives it back); the inputs, their units
+        and meanings: TWIN_INPUTS (force_cmd, brake_cmd, drum_speed_set, valve_cmd)."""
         if name not in TWIN_INPUTS:
             raise ValueError(f"unknown input {name!r}: one of {', '.join(TWIN_INPUTS)}")
         if value is not None and not math.isfinite(value):
@@ -684,8 +682,15 @@ class Twin:
             self.hla.injection = lambda t, v=inp["valve_cmd"], h=self.hla: v - h.u_hold
 
 
-#: the inputs a stepped twin takes over the scenario's commands (Twin.set_input)
-TWIN_INPUTS = ("force_cmd", "brake_cmd", "drum_speed_set", "valve_cmd")
+#: the inputs a stepped twin takes over the scenario's commands (Twin.set_input): name -> (SI unit, meaning);
+#: what an FMU or a real-time link declares as its inputs
+TWIN_INPUTS = {
+    "force_cmd": ("N", "force command to the HLA's force loop (replaces the schedule or the aircraft model)"),
+    "brake_cmd": ("N*m", "brake torque demand, before the anti-skid (negative: 0)"),
+    "drum_speed_set": ("m/s", "drum tip speed set, the drive engaged"),
+    "valve_cmd": ("-", "servovalve command -1..1, the electro-hydraulic HLA in open loop (force and position "
+                       "loops bypassed, Fig. 5's compensations still added where the rig has them)"),
+}
 
 
 class _Session:

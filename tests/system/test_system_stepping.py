@@ -101,3 +101,16 @@ def test_stepping_errors_are_clear():
     ideal = load_rig("ideal-hla")
     with pytest.raises(ValueError, match="electro-hydraulic"):
         Twin(ideal, sine_scenario(ideal, 30e3, 1.0, 1.0, 0.1)).set_input("valve_cmd", 0.1)
+
+
+def test_the_inputs_are_declared_with_their_units():
+    """Each stepping input has an SI unit (the spelling of units.py) and a meaning; one that is also a
+    recorded signal carries the registry's unit."""
+    from elisa_twin.model.units import to_si
+    from elisa_twin.sim.loop import TWIN_INPUTS
+    from elisa_twin.sim.signals import REGISTRY
+    assert set(TWIN_INPUTS) == {"force_cmd", "brake_cmd", "drum_speed_set", "valve_cmd"}
+    for name, (unit, meaning) in TWIN_INPUTS.items():
+        assert meaning and (unit == "-" or to_si(f"1 {unit}", unit) == 1.0), name
+        if name in REGISTRY:
+            assert REGISTRY[name].unit == unit, name
