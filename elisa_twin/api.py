@@ -46,13 +46,10 @@ def run(scenario: str | Path, *, rig: str | Path | None = None, set: dict[str, A
     """Simulate a scenario (shipped name, path, or a run's params.resolved.toml) on its rig, or on `rig`
     (a shipped name or path); `set` overrides rig keys ("tire.stiffness") and scenario keys
     ("scenario.surface") as `elisa-twin run --set` does; `duration` [s] cuts the run short."""
-    from elisa_twin.io.run import resolve_inputs, simulate
-    sets = dict(set or {})
-    if rig is not None:
-        sets["scenario.rig"] = str(rig)
+    from elisa_twin.io.run import simulate
     if duration is not None and not (isinstance(duration, (int, float)) and np.isfinite(duration) and duration > 0):
         raise UserError(f"must be a positive number of seconds, got {duration!r}", key="duration")
-    inputs = resolve_inputs(scenario, sets)
+    inputs = _inputs(scenario, rig, set)
     twin, result, summary = simulate(inputs, duration=duration, progress=progress)
     from elisa_twin.io.outputs import signals_table
     return Run(signals_table(result), summary, inputs.resolved, _result=result, _model=twin.model,
@@ -64,11 +61,17 @@ def twin(scenario: str | Path, *, rig: str | Path | None = None, set: dict[str, 
     """The twin of a scenario, to drive tick by tick: `reset(duration=...)`, `step(ticks)`, `advance_to(t)`,
     `set_input(name, value)` (force_cmd, brake_cmd, drum_speed_set, valve_cmd), the last recorded row by
     name, `result()`. Same arguments as `run`; stepped, it gives `run`'s bits (elisa_twin.sim.loop.Twin)."""
-    from elisa_twin.io.run import build_twin, resolve_inputs
+    from elisa_twin.io.run import build_twin
+    return build_twin(_inputs(scenario, rig, set), inner_loop=inner_loop)
+
+
+def _inputs(scenario, rig, set):  # noqa: A002
+    """A run's inputs as `elisa-twin run` resolves them: `rig` is `--set scenario.rig=...`."""
+    from elisa_twin.io.run import resolve_inputs
     sets = dict(set or {})
     if rig is not None:
         sets["scenario.rig"] = str(rig)
-    return build_twin(resolve_inputs(scenario, sets), inner_loop=inner_loop)
+    return resolve_inputs(scenario, sets)
 
 
 class Run:
