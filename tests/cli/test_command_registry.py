@@ -23,7 +23,7 @@ def _name(command) -> str:
 
 
 def minimal_argv(command) -> list[str]:
-    """The command's words and a placeholder for each argument it requires."""
+    """The command's words, then a stand-in value ("x") for each positional and required option: enough to parse."""
     argv = list(command.path)
     for option in command.options:
         if not option.name.startswith("-") and option.nargs in (None, "+"):
